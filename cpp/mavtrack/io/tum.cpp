@@ -1,0 +1,39 @@
+#include "mavtrack/io/tum.hpp"
+
+#include <fmt/format.h>
+
+#include <sstream>
+
+#include "mavtrack/core/error.hpp"
+
+namespace mavtrack {
+
+TumWriter::TumWriter(const std::filesystem::path& path) : path_(path), out_(path) {
+  if (!out_) throw InputError(fmt::format("{}: cannot open for writing", path.string()));
+}
+
+void TumWriter::write(const TumPose& pose) {
+  out_ << fmt::format("{:.9f} {:.6f} {:.6f} {:.6f} {:.9f} {:.9f} {:.9f} {:.9f}\n", pose.t, pose.p.x(), pose.p.y(),
+                      pose.p.z(), pose.q.x(), pose.q.y(), pose.q.z(), pose.q.w());
+  out_.flush();
+}
+
+std::vector<TumPose> read_tum(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: cannot open", path.string()));
+  std::vector<TumPose> poses;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    TumPose p;
+    double qx, qy, qz, qw;
+    if (!(ss >> p.t >> p.p.x() >> p.p.y() >> p.p.z() >> qx >> qy >> qz >> qw))
+      throw InputError(fmt::format("{}:{}: expected 8 numbers 't x y z qx qy qz qw'", path.string(), n));
+    p.q = Eigen::Quaterniond(qw, qx, qy, qz);
+    poses.push_back(p);
+  }
+  return poses;
+}
+
+}  // namespace mavtrack

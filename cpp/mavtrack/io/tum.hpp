@@ -1,0 +1,35 @@
+// TUM trajectory format: one line per pose, "t x y z qx qy qz qw", time in seconds.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "mavtrack/core/point.hpp"
+
+namespace mavtrack {
+
+struct TumPose {
+  double t = 0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+};
+
+/// Writes poses line by line, flushing each so that an interrupted run keeps what it wrote.
+class TumWriter {
+ public:
+  explicit TumWriter(const std::filesystem::path& path);
+  void write(const TumPose& pose);
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  std::ofstream out_;
+};
+
+/// Reads a TUM file; throws InputError naming the file and line on malformed input.
+std::vector<TumPose> read_tum(const std::filesystem::path& path);
+
+}  // namespace mavtrack

@@ -1,0 +1,17 @@
+# One GoogleTest executable per component: tests/<component>/*.cpp -> <component>_test.
+include(GoogleTest)
+set(MAVTRACK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Reference data (may be absent)")
+foreach(component core sim io tracker eval cli)
+  file(GLOB sources CONFIGURE_DEPENDS ${component}/*.cpp)
+  if(NOT sources)
+    continue()
+  endif()
+  add_executable(${component}_test ${sources})
+  target_link_libraries(${component}_test PRIVATE mavtrack_io GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${component}_test PRIVATE
+    MAVTRACK_SHARED_DIR="${MAVTRACK_SHARED_DIR}"
+    MAVTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MAVTRACK_CLI="$<TARGET_FILE:mavtrack>")
+  add_dependencies(${component}_test mavtrack)
+  gtest_discover_tests(${component}_test DISCOVERY_TIMEOUT 60)
+endforeach()
