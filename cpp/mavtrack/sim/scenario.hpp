@@ -9,7 +9,7 @@
 
 #include "mavtrack/core/pose.hpp"
 #include "mavtrack/sim/scene.hpp"
-#include "mavtrack/sim/sensor_model.hpp"
+#include "mavtrack/sim/scan_pattern.hpp"
 #include "mavtrack/sim/trajectory.hpp"
 
 namespace mavtrack {

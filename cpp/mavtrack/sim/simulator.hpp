@@ -9,7 +9,7 @@
 
 #include "mavtrack/core/point.hpp"
 #include "mavtrack/sim/scenario.hpp"
-#include "mavtrack/sim/sensor_model.hpp"
+#include "mavtrack/sim/scan_pattern.hpp"
 
 namespace mavtrack {
 
