@@ -130,17 +130,17 @@ Shape make_box_shape(const Eigen::Vector3d& size, double reflectivity) {
 }
 
 Shape make_person_shape(double height, double reflectivity) {
-  // Proportions of an adult: legs 47 %, torso 35 %, head 13 % of the height (origin at the
-  // geometric centre, so the feet are at -height/2).
+  // Proportions of an adult: legs 48 %, torso 36 %, head and neck 16 % of the height (origin at
+  // the geometric centre, so the feet are at -height/2).
   Shape s;
   const double z0 = -0.5 * height;
-  const double leg = 0.47 * height, torso = 0.35 * height, head = 0.13 * height;
+  const double leg = 0.48 * height, torso = 0.36 * height, head = 0.16 * height;
   for (double y : {-0.1, 0.1})
     s.cylinders.push_back(Cylinder{Eigen::Vector3d(0, y, z0 + 0.5 * leg), 0.07, leg, reflectivity});
   s.boxes.push_back(
       Box{Eigen::Vector3d(0, 0, z0 + leg + 0.5 * torso), Eigen::Vector3d(0.25, 0.42, torso), 0.0, reflectivity});
   s.cylinders.push_back(
-      Cylinder{Eigen::Vector3d(0, 0, z0 + leg + torso + 0.5 * head + 0.02 * height), 0.09, head, reflectivity});
+      Cylinder{Eigen::Vector3d(0, 0, z0 + leg + torso + 0.5 * head), 0.09, head, reflectivity});
   return s;
 }
 

@@ -1,0 +1,47 @@
+#include "mavtrack/eval/metrics.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace mavtrack;
+
+namespace {
+std::vector<TrackSample> follow(const Trajectory& truth, const Eigen::Vector3d& bias, double t0, double t1,
+                                double dt) {
+  std::vector<TrackSample> out;
+  for (double t = t0; t <= t1; t += dt)
+    out.push_back({s_to_ns(t), truth.position(t) + bias, truth.velocity(t), false});
+  return out;
+}
+}  // namespace
+
+TEST(Metrics, ConstantBiasGivesRmseAndFullPersistence) {
+  const Trajectory truth = make_line({0, 0, 1}, {10, 0, 1}, 1.0, 12.0);
+  const auto track = follow(truth, {0.03, 0.04, 0}, 0, 12, 0.05);
+  const Metrics m = score_track(track, truth, 0, 12);
+  EXPECT_NEAR(m.ate_rmse_m, 0.05, 1e-9);
+  EXPECT_NEAR(m.max_error_m, 0.05, 1e-9);
+  EXPECT_NEAR(m.persistence, 1.0, 1e-9);
+  EXPECT_EQ(m.track_losses, 0);
+  EXPECT_NEAR(m.gt_duration_s, 12.0, 0.02);
+}
+
+TEST(Metrics, LossAndGapsAreAccountedFor) {
+  Trajectory truth = make_line({0, 0, 1}, {10, 0, 1}, 1.0, 10.0);
+  truth.add_gap(8.0, 9.0);
+  auto track = follow(truth, {0, 0, 0}, 0, 10, 0.05);
+  // Lost from 4 s to 6 s: positions there are not claims and do not count as on target.
+  for (auto& s : track)
+    if (s.t > s_to_ns(4.0) && s.t < s_to_ns(6.0)) {
+      s.lost = true;
+      s.p += Eigen::Vector3d(5, 0, 0);
+    }
+  const Metrics m = score_track(track, truth, 0, 10);
+  EXPECT_NEAR(m.ate_rmse_m, 0.0, 1e-9);  // lost samples excluded from accuracy
+  EXPECT_NEAR(m.gt_duration_s, 9.0, 0.03);
+  EXPECT_NEAR(m.persistence, 7.0 / 9.0, 0.01);
+  EXPECT_EQ(m.track_losses, 1);
+  // A stale track stops counting after max_staleness.
+  std::vector<TrackSample> one{{0, truth.position(0), Eigen::Vector3d::Zero(), false}};
+  const Metrics s = score_track(one, truth, 0, 10);
+  EXPECT_LT(s.persistence, 0.05);
+}
