@@ -1,0 +1,42 @@
+// Motion-capture trajectory files: the ROS-bag CSV export of a geometry_msgs/PoseStamped topic
+// (header "rosbagTimestamp,...,x,y,z", time stamps in nanoseconds) and plain "t,x,y,z" (seconds).
+// The format is detected from the header line; columns are found by name.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <istream>
+#include <string>
+#include <vector>
+
+#include "mavtrack/core/point.hpp"
+#include "mavtrack/sim/trajectory.hpp"
+
+namespace mavtrack {
+
+enum class TrajectoryCsvFormat {
+  rosbag_ns,  ///< rosbagTimestamp (ns) plus x, y, z columns
+  plain_s,    ///< t (seconds), x, y, z
+};
+
+/// Raw samples as stored in the file, in file order (no cleaning, no sorting).
+struct MocapSamples {
+  TrajectoryCsvFormat format = TrajectoryCsvFormat::plain_s;
+  /// Absolute time of `t == 0`: the first sample's time stamp for rosbag_ns files (so that the
+  /// seconds keep full precision), 0 for plain_s files.
+  TimeNs time_base_ns = 0;
+  std::vector<double> t;           ///< seconds since time_base_ns
+  std::vector<Eigen::Vector3d> p;  ///< metres
+
+  double span() const { return t.empty() ? 0.0 : t.back() - t.front(); }
+};
+
+/// Parses CSV text; `source_name` names the input in error messages. Throws InputError naming
+/// the source and line for an empty input, missing columns, short rows or non-numeric cells.
+MocapSamples parse_trajectory_csv(std::istream& in, const std::string& source_name);
+/// Reads a trajectory CSV file (see parse_trajectory_csv).
+MocapSamples read_trajectory_csv(const std::filesystem::path& path);
+/// Reads a file and cleans it with make_from_mocap (result starts at t = 0).
+Trajectory load_mocap_trajectory(const std::filesystem::path& path, const MocapCleaning& cleaning = {});
+
+}  // namespace mavtrack
