@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <sstream>
 
 #include "mavtrack/core/error.hpp"
@@ -34,6 +35,17 @@ std::vector<TumPose> read_tum(const std::filesystem::path& path) {
     poses.push_back(p);
   }
   return poses;
+}
+
+void write_ground_truth_tum(const Trajectory& truth, double t_begin, double t_end, double rate_hz,
+                            const std::filesystem::path& path) {
+  TumWriter out(path);
+  const auto n = static_cast<long>(std::floor((t_end - t_begin) * rate_hz + 1e-9));
+  for (long i = 0; i <= n; ++i) {
+    const double t = t_begin + static_cast<double>(i) / rate_hz;
+    if (!truth.available(t)) continue;
+    out.write(TumPose{t, truth.position(t), Eigen::Quaterniond(Eigen::AngleAxisd(truth.yaw(t), Eigen::Vector3d::UnitZ()))});
+  }
 }
 
 }  // namespace mavtrack
