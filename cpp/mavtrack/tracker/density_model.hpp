@@ -12,7 +12,8 @@ namespace mavtrack {
 /// FoV coverage for that integration time; calibrated online from observed counts.
 class DensityModel {
  public:
-  DensityModel(const SensorSpec& sensor, const Eigen::Vector3d& target_size);
+  /// `reflectivity` (Lambertian, 0..1) only matters near the detection limit.
+  DensityModel(const SensorSpec& sensor, const Eigen::Vector3d& target_size, double reflectivity = 0.3);
 
   /// Expected returns on the target at `distance` (m) over `integration_s` seconds while it moves
   /// at `speed` (m/s).
@@ -24,6 +25,11 @@ class DensityModel {
   void observe(double distance, double integration_s, double speed, double observed_points);
   /// Current calibration gain (1 = analytic model).
   double gain() const { return gain_; }
+  /// Cross-section (m^2) the beams see at `distance`: the yaw-averaged side view of the box grown
+  /// by the beam footprint (a beam grazing the MAV still returns from it).
+  double effective_area(double distance) const;
+  /// Probability that a beam hitting the MAV at `distance` returns (data-sheet range model).
+  double detection_probability(double distance) const;
 
   const SensorSpec& sensor() const { return *sensor_; }
   const Eigen::Vector3d& target_size() const { return size_; }
@@ -31,6 +37,7 @@ class DensityModel {
  private:
   const SensorSpec* sensor_;
   Eigen::Vector3d size_;
+  double reflectivity_;
   double gain_ = 1.0;
   double gain_weight_ = 0.0;
 };

@@ -1,0 +1,93 @@
+// Per-frame extraction of the MAV from the gated points of one stream's window: motion-
+// compensated gate around the prediction, the cluster nearest the prediction, robust centroid and
+// visible-surface bias correction. Also the local ground model used to remove ground points.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "mavtrack/core/point.hpp"
+#include "mavtrack/tracker/tracker_config.hpp"
+#include "mavtrack/tracker/trajectory_validator.hpp"
+
+namespace mavtrack {
+
+/// What one frame's extraction needs to know about the track.
+struct ExtractionInput {
+  Eigen::Vector3d p_pred = Eigen::Vector3d::Zero();  ///< predicted position at t_ref (world)
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();       ///< velocity estimate (world)
+  TimeNs t_ref = 0;
+  double gate_radius = 0.3;                                 ///< m
+  Eigen::Vector3d sensor_origin = Eigen::Vector3d::Zero();  ///< world
+  double point_sigma = 0.02;                                ///< 1-sigma noise of one point (m)
+};
+
+struct Extraction {
+  bool found = false;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< world, at t_mean
+  TimeNs t_mean = 0;                                   ///< mean time of the cluster's points
+  int points = 0;                                      ///< cluster size
+  int gated = 0;                                       ///< points inside the gate
+  Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();    ///< sample covariance of the cluster (m^2)
+  double surface_offset = 0;                           ///< bias correction applied (m)
+};
+
+/// Offset (m) of the centroid of the visible surface of a box of full size `size` from its
+/// centre, along the line of sight `los` (unit, world), averaged over the box's unknown yaw.
+double visible_surface_offset(const Eigen::Vector3d& size, const Eigen::Vector3d& los);
+
+class Extractor {
+ public:
+  explicit Extractor(const TrackerConfig& config);
+
+  /// Extracts the MAV from `points` (time-ordered, ground already removed). Reuses internal
+  /// buffers: no allocation once they have grown to the largest frame.
+  const Extraction& extract(std::span<const WorldPoint> points, const ExtractionInput& in);
+
+ private:
+  struct Gated {
+    Eigen::Vector3d p;  // motion-compensated (when enabled) relative to the prediction's path
+    TimeNs t;
+  };
+  const TrackerConfig* config_;
+  double cluster_radius_;  // target half diagonal
+  std::vector<Gated> gated_;
+  Extraction result_;
+};
+
+/// Local ground height from points in an annulus around the MAV's prediction: the lowest dense
+/// layer of their heights. Works with the MAV on the ground (the annulus excludes the MAV) and
+/// next to walls (walls only add points above the ground layer).
+class GroundModel {
+ public:
+  explicit GroundModel(std::size_t capacity = 2048);
+
+  void add(TimeNs t, float z) {
+    ring_[head_] = {t, z};
+    head_ = (head_ + 1) % ring_.size();
+    if (size_ < ring_.size()) ++size_;
+  }
+  /// Re-estimates from the samples newer than t - window_s; `noise_sigma` is the ground points'
+  /// height noise. Keeps the previous estimate when too few samples are recent.
+  std::optional<double> update(TimeNs t, double window_s, double noise_sigma);
+  std::optional<double> height() const { return height_; }
+  void clear() {
+    size_ = 0;
+    height_.reset();
+  }
+
+ private:
+  struct Sample {
+    TimeNs t;
+    float z;
+  };
+  std::vector<Sample> ring_;
+  std::size_t head_ = 0, size_ = 0;
+  std::vector<float> scratch_;
+  std::optional<double> height_;
+};
+
+}  // namespace mavtrack

@@ -1,0 +1,46 @@
+#include "mavtrack/tracker/integration_policy.hpp"
+
+#include <algorithm>
+
+namespace mavtrack {
+
+IntegrationPolicy::IntegrationPolicy(const TrackerConfig& config, const DensityModel& density)
+    : config_(&config), density_(&density) {}
+
+IntegrationDecision IntegrationPolicy::choose(StreamId id, const StreamLimits& lim, double max_s, double distance,
+                                              double speed) const {
+  IntegrationDecision d;
+  d.stream = id;
+  d.distance = distance;
+  d.speed = speed;
+  const double needed = lim.min_points * config_->density_safety;
+  d.integration_s = density_->integration_for(needed, distance, speed, lim.min_integration_s, max_s);
+  d.expected_points = density_->expected_points(distance, d.integration_s, speed);
+  d.density_reached = d.expected_points >= needed * (1.0 - 1e-9);
+  return d;
+}
+
+IntegrationDecision IntegrationPolicy::hf(double distance, double speed) const {
+  const StreamLimits& lim = config_->hf;
+  // Blur bound: beyond it the HF frame smears the MAV over more than a fraction of its size and
+  // loses its advantage in accuracy over MF.
+  const double size = std::min(config_->target_size.x(), config_->target_size.y());
+  double max_s = lim.max_integration_s;
+  bool blur = false;
+  if (speed > 0) {
+    const double blur_s = config_->blur_fraction * size / speed;
+    if (blur_s < max_s) {
+      max_s = std::max(blur_s, lim.min_integration_s);
+      blur = true;
+    }
+  }
+  IntegrationDecision d = choose(StreamId::hf, lim, max_s, distance, speed);
+  d.blur_limited = blur && !d.density_reached;
+  return d;
+}
+
+IntegrationDecision IntegrationPolicy::mf(double distance, double speed) const {
+  return choose(StreamId::mf, config_->mf, config_->mf.max_integration_s, distance, speed);
+}
+
+}  // namespace mavtrack

@@ -1,0 +1,101 @@
+#include "mavtrack/tracker/kalman_filter.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+
+namespace mavtrack {
+
+KalmanFilter::KalmanFilter(double accel_psd, double lag_s) : q_(accel_psd), lag_ns_(s_to_ns(lag_s)) {
+  history_.reserve(128);
+}
+
+void KalmanFilter::transition(double dt, double q, Matrix6d& F, Matrix6d& Q) {
+  F.setIdentity();
+  F.topRightCorner<3, 3>().diagonal().setConstant(dt);
+  const double a = std::abs(dt);
+  Q.setZero();
+  Q.topLeftCorner<3, 3>().diagonal().setConstant(q * a * a * a / 3.0);
+  Q.topRightCorner<3, 3>().diagonal().setConstant(q * a * dt / 2.0);
+  Q.bottomLeftCorner<3, 3>().diagonal().setConstant(q * a * dt / 2.0);
+  Q.bottomRightCorner<3, 3>().diagonal().setConstant(q * a);
+}
+
+void KalmanFilter::initialize(TimeNs t, const Eigen::Vector3d& p, const Eigen::Vector3d& v, double pos_sigma,
+                              double vel_sigma) {
+  state_.t = t;
+  state_.x << p, v;
+  state_.P.setZero();
+  state_.P.topLeftCorner<3, 3>().diagonal().setConstant(pos_sigma * pos_sigma);
+  state_.P.bottomRightCorner<3, 3>().diagonal().setConstant(vel_sigma * vel_sigma);
+  checkpoint_ = state_;
+  history_.clear();
+  initialized_ = true;
+}
+
+KalmanState KalmanFilter::predict(TimeNs t) const {
+  KalmanState s = state_;
+  if (t == s.t) return s;
+  Matrix6d F, Q;
+  transition(ns_to_s(t - s.t), q_, F, Q);
+  s.x = F * s.x;
+  // Backwards the uncertainty also grows (a conservative choice for gating).
+  s.P = F * s.P * F.transpose() + Q;
+  s.t = t;
+  return s;
+}
+
+void KalmanFilter::apply(KalmanState& s, const PositionMeasurement& m, double* nis) const {
+  Matrix6d F, Q;
+  transition(ns_to_s(m.t - s.t), q_, F, Q);
+  s.x = F * s.x;
+  s.P = F * s.P * F.transpose() + Q;
+  s.t = m.t;
+  // H = [I 0]: the innovation covariance is the position block plus R.
+  const Eigen::Vector3d y = m.z - s.x.head<3>();
+  const Eigen::Matrix3d S = s.P.topLeftCorner<3, 3>() + m.R;
+  const Eigen::LLT<Eigen::Matrix3d> llt(S);
+  const Eigen::Matrix<double, 6, 3> PHt = s.P.leftCols<3>();
+  const Eigen::Matrix<double, 6, 3> K = llt.solve(PHt.transpose()).transpose();
+  s.x += K * y;
+  // Joseph form keeps P symmetric positive definite under rounding.
+  Matrix6d IKH = Matrix6d::Identity();
+  IKH.leftCols<3>() -= K;
+  s.P = IKH * s.P * IKH.transpose();
+  s.P += K * m.R * K.transpose();
+  s.P = 0.5 * (s.P + s.P.transpose()).eval();
+  if (nis) *nis = y.dot(llt.solve(y));
+}
+
+bool KalmanFilter::update(const PositionMeasurement& m) {
+  if (!initialized_ || m.t < checkpoint_.t) return false;
+  if (history_.empty() || m.t >= history_.back().m.t) {
+    apply(state_, m, &last_nis_);
+    history_.push_back({m, state_});
+  } else {
+    // Out of order: insert and re-filter from the posterior just before it.
+    auto it =
+        std::upper_bound(history_.begin(), history_.end(), m.t, [](TimeNs t, const Entry& e) { return t < e.m.t; });
+    const auto k = it - history_.begin();
+    history_.insert(it, {m, KalmanState{}});
+    KalmanState s = k == 0 ? checkpoint_ : history_[static_cast<std::size_t>(k - 1)].posterior;
+    for (auto j = static_cast<std::size_t>(k); j < history_.size(); ++j) {
+      apply(s, history_[j].m, nullptr);
+      history_[j].posterior = s;
+    }
+    state_ = s;
+  }
+  trim();
+  return true;
+}
+
+void KalmanFilter::trim() {
+  // Measurements older than the lag behind the latest are final: fold them into the checkpoint.
+  const TimeNs horizon = history_.back().m.t - lag_ns_;
+  std::size_t drop = 0;
+  while (drop + 1 < history_.size() && history_[drop].m.t < horizon) ++drop;
+  if (drop == 0) return;
+  checkpoint_ = history_[drop - 1].posterior;
+  history_.erase(history_.begin(), history_.begin() + static_cast<std::ptrdiff_t>(drop));
+}
+
+}  // namespace mavtrack

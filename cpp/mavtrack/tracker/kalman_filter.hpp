@@ -1,0 +1,74 @@
+// Constant-velocity Kalman filter with white-acceleration process noise and a short fixed-lag
+// buffer, so that measurements arriving out of order (an MF frame's mean time is earlier than the
+// last HF frame's) are fused as if they had arrived in order.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "mavtrack/core/point.hpp"
+
+namespace mavtrack {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+/// A position measurement stamped at the mean time of its points.
+struct PositionMeasurement {
+  TimeNs t = 0;
+  Eigen::Vector3d z = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+};
+
+/// State (position, velocity) and covariance at a time.
+struct KalmanState {
+  TimeNs t = 0;
+  Vector6d x = Vector6d::Zero();
+  Matrix6d P = Matrix6d::Identity();
+
+  Eigen::Vector3d p() const { return x.head<3>(); }
+  Eigen::Vector3d v() const { return x.tail<3>(); }
+};
+
+class KalmanFilter {
+ public:
+  /// `accel_psd`: white-acceleration spectral density (m^2/s^3); `lag_s`: how far back an
+  /// out-of-order measurement may reach.
+  KalmanFilter(double accel_psd, double lag_s);
+
+  void initialize(TimeNs t, const Eigen::Vector3d& p, const Eigen::Vector3d& v, double pos_sigma, double vel_sigma);
+  bool initialized() const { return initialized_; }
+
+  /// Fuses a measurement. In order: one predict + update. Out of order (earlier than the latest
+  /// fused one, within the lag): re-filters from the posterior just before it. Returns false
+  /// (and ignores it) when older than the lag window or the initial state.
+  bool update(const PositionMeasurement& m);
+
+  /// Posterior after the latest fused measurement (or the initial state).
+  const KalmanState& state() const { return state_; }
+  /// The state predicted to time t (t may lie before state().t: extrapolated backwards).
+  KalmanState predict(TimeNs t) const;
+  /// Normalised innovation squared of the latest in-order update.
+  double last_nis() const { return last_nis_; }
+
+  /// White-acceleration transition and process noise over dt.
+  static void transition(double dt, double q, Matrix6d& F, Matrix6d& Q);
+
+ private:
+  struct Entry {
+    PositionMeasurement m;
+    KalmanState posterior;  // state after fusing m
+  };
+  void apply(KalmanState& s, const PositionMeasurement& m, double* nis) const;
+  void trim();
+
+  double q_;
+  TimeNs lag_ns_;
+  bool initialized_ = false;
+  KalmanState state_;
+  KalmanState checkpoint_;      // posterior before the oldest buffered measurement
+  std::vector<Entry> history_;  // time-ordered, within the lag of the latest
+  double last_nis_ = 0;
+};
+
+}  // namespace mavtrack

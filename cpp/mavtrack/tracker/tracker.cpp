@@ -1,0 +1,373 @@
+#include "mavtrack/tracker/tracker.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "mavtrack/core/pose.hpp"
+
+namespace mavtrack {
+namespace {
+// Longest slice of a chunk processed with one region-of-interest centre: the prediction moves
+// at most a few centimetres in this time.
+constexpr TimeNs kMaxSliceNs = 5'000'000;
+// Ground samples are taken from this long a window (several HF frames, short against the MAV's
+// vertical motion while it takes off).
+constexpr double kGroundWindowS = 0.5;
+// Compact the point buffer once this many dead points sit in front of it.
+constexpr std::size_t kCompactAfter = 1 << 14;
+// Change of track confidence per validation verdict.
+constexpr double kConfidenceStep = 0.25;
+
+double largest_sigma(const Eigen::Matrix3d& cov) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(cov, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(es.eigenvalues().maxCoeff(), 0.0));
+}
+}  // namespace
+
+Tracker::Tracker(TrackerConfig config)
+    : config_(std::move(config)),
+      spec_(&sensor_spec(config_.sensor)),
+      density_(*spec_, config_.target_size, config_.target_reflectivity),
+      policy_(config_, density_),
+      extractor_(config_),
+      kf_(config_.accel_psd, config_.fixed_lag_s),
+      validator_(config_.validator, density_),
+      fov_(config_.fov, *spec_, config_.sensor_pose) {
+  buffer_.reserve(1 << 16);
+  history_.reserve(1024);
+}
+
+std::optional<double> Tracker::ground_height() const {
+  if (config_.ground_z) return config_.ground_z;
+  return ground_.height();
+}
+
+void Tracker::initialize(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::Vector3d& v) {
+  kf_.initialize(t, p_world, v, config_.initial_pos_sigma, config_.initial_vel_sigma);
+  status_ = TrackStatus::tracking;
+  last_measurement_t_ = t;
+  track_confidence_ = 0.5;
+  buffer_.clear();
+  begin_ = 0;
+  history_.clear();
+  ground_.clear();
+  fov_.reset();
+  last_point_t_ = t;
+  streams_.clear();
+  if (config_.mode == TrackerMode::adaptive) {
+    streams_.push_back({StreamId::hf, t, 0, config_.hf.min_points});
+    streams_.push_back({StreamId::mf, t, 0, config_.mf.min_points});
+  } else {
+    const double i = 1.0 / config_.fixed_hz;
+    streams_.push_back({i <= config_.hf.max_integration_s ? StreamId::hf : StreamId::mf, t, i, config_.hf.min_points});
+  }
+  for (Stream& s : streams_) plan_next(s);
+  lf_next_ = t + s_to_ns(config_.lf_period_s);
+  refresh_reference(t);
+}
+
+void Tracker::add_odometry(TimeNs t, double robot_yaw) {
+  if (!odometry_.empty() && t <= odometry_.back().first) return;
+  // Keep the yaw continuous so that interpolation never crosses the +-pi cut.
+  if (!odometry_.empty()) robot_yaw = odometry_.back().second + wrap_angle(robot_yaw - odometry_.back().second);
+  odometry_.emplace_back(t, robot_yaw);
+  // Points older than the longest window are never transformed again.
+  const TimeNs keep = t - s_to_ns(2.0 * config_.lf_window_s + 1.0);
+  std::size_t drop = 0;
+  while (drop + 2 < odometry_.size() && odometry_[drop + 1].first < keep) ++drop;
+  if (drop > 256) odometry_.erase(odometry_.begin(), odometry_.begin() + static_cast<std::ptrdiff_t>(drop));
+}
+
+double Tracker::robot_yaw(TimeNs t) const {
+  if (odometry_.empty()) return 0.0;
+  if (t <= odometry_.front().first) return odometry_.front().second;
+  if (t >= odometry_.back().first) return odometry_.back().second;
+  auto it = std::upper_bound(odometry_.begin(), odometry_.end(), t,
+                             [](TimeNs x, const std::pair<TimeNs, double>& o) { return x < o.first; });
+  const auto& b = *it;
+  const auto& a = *(it - 1);
+  const double f = static_cast<double>(t - a.first) / static_cast<double>(b.first - a.first);
+  return a.second + f * (b.second - a.second);
+}
+
+double Tracker::point_sigma(double distance) const {
+  const double sr = config_.range_noise.value_or(spec_->range_noise);
+  const double sa = distance * deg_to_rad(spec_->angular_noise_deg);
+  return std::sqrt(sr * sr + sa * sa);
+}
+
+double Tracker::gate_radius(const KalmanState& pred, double integration_s) const {
+  if (status_ == TrackStatus::lost) return config_.gate_max_radius;
+  // sqrt(trace) bounds the largest sigma from above and is cheap.
+  const double sp = std::sqrt(pred.P.topLeftCorner<3, 3>().trace());
+  const double sv = std::sqrt(pred.P.bottomRightCorner<3, 3>().trace());
+  const double r =
+      config_.gate_sigma * (sp + 0.5 * integration_s * sv) + 0.5 * config_.target_size.norm() + config_.gate_margin;
+  return std::min(r, config_.gate_max_radius);
+}
+
+void Tracker::refresh_reference(TimeNs t) {
+  const KalmanState pred = kf_.predict(t);
+  ref_t_ = t;
+  ref_p_ = pred.p();
+  ref_v_ = status_ == TrackStatus::lost ? Eigen::Vector3d::Zero() : pred.v();
+  double longest = 0;
+  for (const Stream& s : streams_) longest = std::max(longest, s.integration_s);
+  // The union of the streams' regions: the widest gate plus the validator's corridor.
+  roi_radius_ = gate_radius(pred, longest) + config_.validator.corridor_margin;
+  const double half_diag = 0.5 * config_.target_size.norm();
+  const double d = (ref_p_ - config_.sensor_pose.position).norm();
+  annulus_inner_ = half_diag + 3.0 * point_sigma(d) + 0.05;
+  // Height noise of ground points near the MAV: range noise projects with the sine of the ray's
+  // elevation, angular noise with its cosine (grazing rays see the ground with little z noise).
+  if (auto g = ground_height()) {
+    Eigen::Vector3d ray(ref_p_.x(), ref_p_.y(), *g);
+    ray -= config_.sensor_pose.position;
+    const double range = std::max(ray.norm(), 1e-3);
+    const double sin_e = std::abs(ray.z()) / range, cos_e = std::sqrt(std::max(0.0, 1.0 - sin_e * sin_e));
+    const double sr = config_.range_noise.value_or(spec_->range_noise);
+    const double sz = std::hypot(sr * sin_e, range * deg_to_rad(spec_->angular_noise_deg) * cos_e);
+    ground_margin_ = std::max(config_.ground_margin_sigma * sz, 0.01);
+  }
+}
+
+void Tracker::plan_next(Stream& s) {
+  const KalmanState pred = kf_.predict(s.t_end);
+  const double distance = (pred.p() - config_.sensor_pose.position).norm();
+  const double speed = status_ == TrackStatus::lost ? 0.0 : pred.v().norm();
+  IntegrationDecision d;
+  if (config_.mode == TrackerMode::fixed) {
+    d.stream = s.id;
+    d.integration_s = s.integration_s;
+    d.distance = distance;
+    d.speed = speed;
+    d.expected_points = density_.expected_points(distance, d.integration_s, speed);
+    d.density_reached = d.expected_points >= s.min_points * config_.density_safety;
+  } else {
+    d = s.id == StreamId::hf ? policy_.hf(distance, speed) : policy_.mf(distance, speed);
+  }
+  d.t = s.t_end;
+  s.integration_s = d.integration_s;
+  s.t_end += std::max<TimeNs>(s_to_ns(d.integration_s), 1);
+  decisions_.push_back(d);
+}
+
+TimeNs Tracker::next_event() const {
+  TimeNs t = lf_next_;
+  for (const Stream& s : streams_) t = std::min(t, s.t_end);
+  return t;
+}
+
+void Tracker::process(std::span<const Point> chunk) {
+  if (!initialized()) return;
+  std::size_t i = 0;
+  const std::size_t n = chunk.size();
+  while (i < n) {
+    // Every frame whose window ends at or before this point is complete.
+    while (next_event() <= chunk[i].t) {
+      const TimeNs e = next_event();
+      bool ran = false;
+      for (Stream& s : streams_)
+        if (s.t_end == e) {
+          run_frame(s);
+          ran = true;
+          break;
+        }
+      if (!ran) run_validation(e);
+    }
+    const TimeNs stop = std::min(next_event(), chunk[i].t + kMaxSliceNs);
+    const auto first = chunk.begin() + static_cast<std::ptrdiff_t>(i);
+    const auto last = std::partition_point(first, chunk.end(), [&](const Point& p) { return p.t < stop; });
+    const auto j = std::max<std::size_t>(static_cast<std::size_t>(last - chunk.begin()), i + 1);
+    insert_slice(chunk.subspan(i, j - i));
+    i = j;
+  }
+}
+
+void Tracker::finish() {
+  if (!initialized() || !any_point_) return;
+  while (next_event() <= last_point_t_ + 1) {
+    const TimeNs e = next_event();
+    bool ran = false;
+    for (Stream& s : streams_)
+      if (s.t_end == e) {
+        run_frame(s);
+        ran = true;
+        break;
+      }
+    if (!ran) run_validation(e);
+  }
+}
+
+void Tracker::insert_slice(std::span<const Point> pts) {
+  const TimeNs t0 = pts.front().t, t1 = pts.back().t;
+  const TimeNs tm = t0 + (t1 - t0) / 2;
+  const double yaw0 = robot_yaw(t0), yaw1 = robot_yaw(t1), yaw_m = robot_yaw(tm);
+  const bool turning = std::abs(yaw1 - yaw0) > 1e-6;
+  const Eigen::Isometry3d T = config_.sensor_pose.to_world(yaw_m);
+  const Eigen::Vector3d origin = config_.sensor_pose.position;
+  const Eigen::Vector3d cw = ref_p_ + ref_v_ * ns_to_s(tm - ref_t_);
+  // The region-of-interest test runs in the sensor frame: one subtraction and a squared norm
+  // per point; only points inside are transformed to the world.
+  const Eigen::Vector3f cs = (T.linear().transpose() * (cw - origin)).cast<float>();
+  const double r = roi_radius_ + ref_v_.norm() * ns_to_s(t1 - t0) + std::abs(yaw1 - yaw0) * cs.norm();
+  const float r2 = static_cast<float>(r * r);
+  const Eigen::Matrix3f Rm = T.linear().cast<float>();
+  const Eigen::Vector3f of = origin.cast<float>();
+  const std::optional<double> ground = ground_height();
+  const bool sample_ground = !config_.ground_z.has_value();
+  const double in2 = annulus_inner_ * annulus_inner_;
+  const double ground_cut = ground ? *ground + ground_margin_ : -std::numeric_limits<double>::infinity();
+  any_point_ = true;
+  for (const Point& pt : pts) {
+    if (pt.t < last_point_t_) continue;  // out of order: the windows before it are closed
+    last_point_t_ = pt.t;
+    if (!((pt.xyz - cs).squaredNorm() < r2)) continue;  // also rejects NaN and Inf
+    if (pt.is_no_return()) continue;
+    Eigen::Vector3f pw;
+    if (turning) {
+      pw = (config_.sensor_pose.to_world(robot_yaw(pt.t)).linear() * pt.xyz.cast<double>()).cast<float>() + of;
+    } else {
+      pw = Rm * pt.xyz + of;
+    }
+    const double dx = pw.x() - cw.x(), dy = pw.y() - cw.y();
+    if (sample_ground && dx * dx + dy * dy >= in2 && pw.z() < cw.z() + 0.5 * config_.target_size.z())
+      ground_.add(pt.t, pw.z());
+    if (pw.z() < ground_cut) continue;
+    buffer_.push_back({pw, pt.t});
+  }
+}
+
+std::span<const WorldPoint> Tracker::window(TimeNs from, TimeNs to) const {
+  const auto b = buffer_.begin() + static_cast<std::ptrdiff_t>(begin_);
+  const auto lo = std::partition_point(b, buffer_.end(), [&](const WorldPoint& p) { return p.t < from; });
+  const auto hi = std::partition_point(lo, buffer_.end(), [&](const WorldPoint& p) { return p.t < to; });
+  return {buffer_.data() + (lo - buffer_.begin()), static_cast<std::size_t>(hi - lo)};
+}
+
+void Tracker::trim_buffer(TimeNs t) {
+  double longest = config_.lf_window_s;
+  for (const Stream& s : streams_) longest = std::max(longest, s.integration_s);
+  const TimeNs keep = t - s_to_ns(longest + 0.05);
+  const auto b = buffer_.begin() + static_cast<std::ptrdiff_t>(begin_);
+  begin_ = static_cast<std::size_t>(
+      std::partition_point(b, buffer_.end(), [&](const WorldPoint& p) { return p.t < keep; }) - buffer_.begin());
+  if (begin_ > kCompactAfter && begin_ > buffer_.size() / 2) {
+    buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(begin_));
+    begin_ = 0;
+  }
+  std::size_t drop = 0;
+  const TimeNs keep_states = t - s_to_ns(config_.lf_window_s + 0.5);
+  while (drop < history_.size() && history_[drop].t < keep_states) ++drop;
+  if (drop > 64) history_.erase(history_.begin(), history_.begin() + static_cast<std::ptrdiff_t>(drop));
+}
+
+void Tracker::update_status(TimeNs t) {
+  const KalmanState pred = kf_.predict(t);
+  const double since = ns_to_s(t - last_measurement_t_);
+  const double sigma = std::sqrt(pred.P.topLeftCorner<3, 3>().trace() / 3.0);
+  TrackStatus next = TrackStatus::tracking;
+  if (since > config_.lost_after_s || sigma > config_.lost_pos_sigma)
+    next = TrackStatus::lost;
+  else if (since > config_.coast_after_s)
+    next = TrackStatus::coasting;
+  if (next == TrackStatus::lost && status_ != TrackStatus::lost) {
+    // The velocity of a lost track is meaningless: search around the last predicted position.
+    kf_.initialize(t, pred.p(), Eigen::Vector3d::Zero(), config_.lost_pos_sigma, config_.initial_vel_sigma);
+    fov_.reset();
+  }
+  status_ = next;
+}
+
+void Tracker::run_frame(Stream& s) {
+  const TimeNs to = s.t_end;
+  const TimeNs from = to - s_to_ns(s.integration_s);
+  const TimeNs t_ref = from + (to - from) / 2;
+  const std::span<const WorldPoint> pts = window(from, to);
+  const KalmanState pred = kf_.predict(t_ref);
+  const Eigen::Vector3d origin = config_.sensor_pose.position;
+  const double distance = (pred.p() - origin).norm();
+
+  ExtractionInput in;
+  in.p_pred = pred.p();
+  in.v = status_ == TrackStatus::lost ? Eigen::Vector3d::Zero() : pred.v();
+  in.t_ref = t_ref;
+  in.gate_radius = gate_radius(pred, s.integration_s);
+  in.sensor_origin = origin;
+  in.point_sigma = point_sigma(distance);
+  const Extraction& ex = extractor_.extract(pts, in);
+
+  int used = 0;
+  if (ex.found && ex.points >= s.min_points) {
+    PositionMeasurement m;
+    m.t = ex.t_mean;
+    m.z = ex.centroid;
+    // Centroid covariance: the cluster's own spread (shape sampling, range and angular noise,
+    // residual blur) over n, regularised by the per-point noise for tiny clusters, plus a floor
+    // for the shape error a centroid of few points cannot average out.
+    const double n = ex.points;
+    const double sp = in.point_sigma;
+    m.R = (ex.spread + sp * sp * Eigen::Matrix3d::Identity()) / n +
+          config_.measurement_floor * config_.measurement_floor * Eigen::Matrix3d::Identity();
+    if (status_ == TrackStatus::lost) {
+      kf_.initialize(m.t, m.z, Eigen::Vector3d::Zero(), std::sqrt(m.R.trace()), config_.initial_vel_sigma);
+      status_ = TrackStatus::tracking;
+      used = ex.points;
+    } else if (kf_.update(m)) {
+      used = ex.points;
+    }
+    if (used > 0) {
+      last_measurement_t_ = std::max(last_measurement_t_, m.t);
+      density_.observe(distance, s.integration_s, in.v.norm(), n);
+    }
+  }
+  update_status(to);
+
+  const KalmanState est = kf_.predict(to);
+  Estimate e;
+  e.t = to;
+  e.p = est.p();
+  e.v = est.v();
+  e.cov_p = est.P.topLeftCorner<3, 3>();
+  e.sigma = largest_sigma(e.cov_p);
+  e.status = status_;
+  e.stream = s.id;
+  e.points = used;
+  e.integration_s = s.integration_s;
+  const double state_factor = status_ == TrackStatus::tracking ? 1.0 : status_ == TrackStatus::coasting ? 0.5 : 0.0;
+  e.confidence = track_confidence_ * state_factor;
+  estimates_.push_back(e);
+
+  if (status_ != TrackStatus::lost) {
+    history_.push_back({to, e.p, e.v});
+    yaw_rate_ = fov_.command(to, e.p, e.v, robot_yaw(to));
+  } else {
+    yaw_rate_ = 0.0;
+  }
+
+  if (!config_.ground_z) {
+    const double d = distance;
+    ground_.update(to, kGroundWindowS, point_sigma(d) * 0.5);
+  }
+  plan_next(s);
+  refresh_reference(to);
+  trim_buffer(to);
+}
+
+void Tracker::run_validation(TimeNs t_end) {
+  lf_next_ = t_end + s_to_ns(config_.lf_period_s);
+  const TimeNs from = t_end - s_to_ns(config_.lf_window_s);
+  auto first = std::partition_point(history_.begin(), history_.end(), [&](const StateSample& s) { return s.t < from; });
+  auto last = std::partition_point(first, history_.end(), [&](const StateSample& s) { return s.t < t_end; });
+  const std::span<const StateSample> states(&*history_.begin() + (first - history_.begin()),
+                                            static_cast<std::size_t>(last - first));
+  if (static_cast<int>(states.size()) < config_.validator.min_states) return;
+  const ValidationResult r = validator_.validate(states, window(from, t_end), config_.sensor_pose.position);
+  validations_.push_back(r);
+  track_confidence_ = std::clamp(track_confidence_ + (r.valid ? kConfidenceStep : -kConfidenceStep), 0.0, 1.0);
+}
+
+}  // namespace mavtrack

@@ -1,0 +1,125 @@
+// The adaptive multi-rate MAV tracker (the paper's Algorithm 1): three streams (HF, MF, LF)
+// over one time-ordered buffer of prefiltered world points, per-frame extraction, constant-
+// velocity fusion, track states, LF trajectory validation and keep-in-FoV control.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "mavtrack/core/point.hpp"
+#include "mavtrack/tracker/density_model.hpp"
+#include "mavtrack/tracker/extraction.hpp"
+#include "mavtrack/tracker/fov_controller.hpp"
+#include "mavtrack/tracker/integration_policy.hpp"
+#include "mavtrack/tracker/kalman_filter.hpp"
+#include "mavtrack/tracker/tracker_config.hpp"
+#include "mavtrack/tracker/trajectory_validator.hpp"
+
+namespace mavtrack {
+
+/// One output state of the track (world frame).
+struct Estimate {
+  TimeNs t = 0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cov_p = Eigen::Matrix3d::Identity();
+  double sigma = 0;  ///< sqrt of the largest eigenvalue of cov_p (m)
+  TrackStatus status = TrackStatus::lost;
+  StreamId stream = StreamId::hf;  ///< the stream whose frame produced this estimate
+  int points = 0;                  ///< points of that frame's MAV cluster (0: no measurement)
+  double integration_s = 0;        ///< that frame's integration time
+  double confidence = 0;           ///< 0..1: track state and LF validation verdicts
+};
+
+class Tracker {
+ public:
+  explicit Tracker(TrackerConfig config);
+
+  /// Starts the track at time t with a known position (and velocity).
+  void initialize(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::Vector3d& v = Eigen::Vector3d::Zero());
+  bool initialized() const { return kf_.initialized(); }
+  /// Robot yaw (rad) about the sensor's vertical axis at time t; interpolated per point.
+  void add_odometry(TimeNs t, double robot_yaw);
+  /// Feeds one time-ordered chunk (any size). No-returns and non-finite points are skipped.
+  void process(std::span<const Point> chunk);
+  /// Processes the frames whose windows are complete up to the last point seen.
+  void finish();
+
+  std::vector<Estimate> take_estimates() { return take(estimates_); }
+  std::vector<IntegrationDecision> take_decisions() { return take(decisions_); }
+  std::vector<ValidationResult> take_validations() { return take(validations_); }
+  /// Latest keep-in-FoV yaw-rate command (rad/s); 0 while lost.
+  double yaw_rate_command() const { return yaw_rate_; }
+
+  const TrackerConfig& config() const { return config_; }
+  const DensityModel& density() const { return density_; }
+  TrackStatus status() const { return status_; }
+  /// Current local ground height estimate (world z), if any.
+  std::optional<double> ground_height() const;
+
+ private:
+  struct Stream {
+    StreamId id;
+    TimeNs t_end = 0;
+    double integration_s = 0;
+    int min_points = 0;
+  };
+  template <class T>
+  static std::vector<T> take(std::vector<T>& v) {
+    std::vector<T> out;
+    out.swap(v);
+    return out;
+  }
+  double robot_yaw(TimeNs t) const;
+  void refresh_reference(TimeNs t);
+  void insert_slice(std::span<const Point> pts);
+  void run_frame(Stream& s);
+  void run_validation(TimeNs t_end);
+  void plan_next(Stream& s);
+  double gate_radius(const KalmanState& pred, double integration_s) const;
+  void update_status(TimeNs t);
+  std::span<const WorldPoint> window(TimeNs from, TimeNs to) const;
+  void trim_buffer(TimeNs t);
+  double point_sigma(double distance) const;
+  TimeNs next_event() const;
+
+  TrackerConfig config_;
+  const SensorSpec* spec_;
+  DensityModel density_;
+  IntegrationPolicy policy_;
+  Extractor extractor_;
+  GroundModel ground_;
+  KalmanFilter kf_;
+  TrajectoryValidator validator_;
+  FovController fov_;
+
+  std::vector<Stream> streams_;  // HF, MF (adaptive) or the single fixed stream
+  TimeNs lf_next_ = 0;
+
+  // One time-ordered buffer of prefiltered world points; [begin_, end) is live.
+  std::vector<WorldPoint> buffer_;
+  std::size_t begin_ = 0;
+  TimeNs last_point_t_ = 0;
+  bool any_point_ = false;
+
+  // Region of interest reference (prediction) for the prefilter.
+  Eigen::Vector3d ref_p_ = Eigen::Vector3d::Zero(), ref_v_ = Eigen::Vector3d::Zero();
+  TimeNs ref_t_ = 0;
+  double roi_radius_ = 1.0;
+  double annulus_inner_ = 0.15;
+  double ground_margin_ = 0.01;
+
+  std::vector<std::pair<TimeNs, double>> odometry_;
+  std::vector<StateSample> history_;  // fused states for the LF validator
+  TimeNs last_measurement_t_ = 0;
+  TrackStatus status_ = TrackStatus::lost;
+  double track_confidence_ = 0.5;
+  double yaw_rate_ = 0;
+
+  std::vector<Estimate> estimates_;
+  std::vector<IntegrationDecision> decisions_;
+  std::vector<ValidationResult> validations_;
+};
+
+}  // namespace mavtrack

@@ -1,0 +1,87 @@
+// Configuration of the adaptive multi-rate tracker. Every default is derived from the sensor
+// data sheet, the target's size or simple physics; docs/TRACKER.md gives the reasoning and
+// config/tracker.yaml mirrors these values.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+
+#include "mavtrack/core/pose.hpp"
+#include "mavtrack/core/sensor_spec.hpp"
+#include "mavtrack/tracker/fov_controller.hpp"
+#include "mavtrack/tracker/trajectory_validator.hpp"
+
+namespace mavtrack {
+
+enum class TrackerMode { adaptive, fixed };
+enum class TrackStatus { tracking, coasting, lost };
+enum class StreamId { hf, mf, lf };
+
+/// Integration-time range and the point count one frame of a stream must reach.
+struct StreamLimits {
+  double min_integration_s = 0.010;
+  double max_integration_s = 0.050;
+  int min_points = 4;
+};
+
+struct TrackerConfig {
+  // --- target -------------------------------------------------------------------------------
+  /// Full extents of the MAV (m): DJI Tello 98 x 92.5 x 41 mm.
+  Eigen::Vector3d target_size{0.098, 0.0925, 0.041};
+  /// Assumed Lambertian reflectivity of the MAV, only used for the detection probability at long
+  /// range (white/grey plastic is 0.3-0.6; the lower end keeps the range estimate conservative).
+  double target_reflectivity = 0.3;
+
+  // --- sensor -------------------------------------------------------------------------------
+  SensorModel sensor = SensorModel::horizon;
+  SensorPose sensor_pose;             ///< mounting on the robot (world frame at robot yaw 0)
+  std::optional<double> range_noise;  ///< 1-sigma range noise (m); none = data sheet
+  /// Ground height in the world frame; none = estimated locally from points around the MAV.
+  std::optional<double> ground_z;
+
+  // --- streams ------------------------------------------------------------------------------
+  TrackerMode mode = TrackerMode::adaptive;
+  double fixed_hz = 10.0;             ///< frame rate of the single stream in fixed mode (the paper's baseline)
+  StreamLimits hf{0.010, 0.050, 4};   ///< paper: reliable high-speed tracking needs >= 4 points
+  StreamLimits mf{0.050, 0.200, 20};  ///< paper: >= 20 points at medium frequency
+  double lf_window_s = 2.0;           ///< LF validation window, within the paper's 1-5 s
+  double lf_period_s = 1.0;           ///< validation about once per second
+  /// Expected count must reach min_points x this factor: Poisson scatter of a count of ~6 is
+  /// ~40 %, so 1.5 keeps most frames above the minimum.
+  double density_safety = 1.5;
+  /// HF motion blur (speed x I) must stay below this fraction of the MAV's smallest horizontal size.
+  double blur_fraction = 0.5;
+
+  // --- extraction ---------------------------------------------------------------------------
+  double gate_sigma = 3.0;              ///< gate radius: this many position sigmas ...
+  double gate_margin = 0.05;            ///< ... plus the MAV's half diagonal, half the blur and this (m)
+  double gate_max_radius = 1.0;         ///< cap, also the reacquisition radius when lost (m)
+  bool motion_compensation = true;      ///< move points to the frame's mean time with the velocity
+  bool surface_bias_correction = true;  ///< shift the centroid by the hidden half depth of the MAV
+  /// Points closer than this to the ground (in units of the ground points' z noise, at least 1 cm)
+  /// are removed.
+  double ground_margin_sigma = 3.0;
+
+  // --- fusion -------------------------------------------------------------------------------
+  /// White-acceleration spectral density (m^2/s^3): a small quadcopter changes its acceleration
+  /// by ~2 m/s^2 within ~1 s, q = a^2 / tau = 4.
+  double accel_psd = 4.0;
+  double measurement_floor = 0.01;  ///< unmodelled shape error of one centroid, 1 sigma (m)
+  double fixed_lag_s = 0.25;        ///< out-of-order window: > the longest MF frame (0.2 s)
+  double initial_pos_sigma = 0.05;  ///< uncertainty of the position given to initialize() (m)
+  double initial_vel_sigma = 1.0;   ///< uncertainty of the given velocity (m/s)
+
+  // --- track state --------------------------------------------------------------------------
+  /// tracking -> coasting when no measurement for this long (one longest MF frame + margin).
+  double coast_after_s = 0.25;
+  /// coasting -> lost when no measurement for this long ...
+  double lost_after_s = 1.0;
+  /// ... or when the position sigma exceeds this (the gate could no longer separate clutter).
+  double lost_pos_sigma = 0.3;
+
+  // --- low-frequency validation and keep-in-FoV control ---------------------------------------
+  ValidatorConfig validator;
+  FovControllerConfig fov;
+};
+
+}  // namespace mavtrack
