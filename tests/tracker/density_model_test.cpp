@@ -5,38 +5,43 @@
 #include <cmath>
 
 #include "mavtrack/sim/simulator.hpp"
+#include "mavtrack/tracker/tracker_config.hpp"
 
 namespace mavtrack {
 namespace {
 
-// Counts the returns inside the MAV's bounding box (grown by 3 sigma of range noise) per window
-// of `window_s` while a Tello hovers at (d, y, 0) in front of a Horizon, and returns the mean.
-double simulated_mean_count(double d, double y, double window_s, double duration_s) {
+// Times of the returns inside the MAV's bounding box (grown by 6 cm: 3 sigma of range noise) while
+// a Tello hovers at `p` in front of a Horizon.
+std::vector<TimeNs> simulated_hits(const Eigen::Vector3d& p, double duration_s) {
   Scenario sc;
   sc.seed = 7;
   sc.duration = duration_s;
   sc.sensor.model = SensorModel::horizon;
   sc.sensor.emit_no_returns = false;
   sc.target.shape = make_tello_shape(0.5);
-  const Eigen::Vector3d p(d, y, 0.0);
   sc.target.trajectory = Trajectory({0.0, duration_s}, {p, p}, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
   sc.target.fixed_yaw = 0.3;
   Simulator sim(sc);
   const Eigen::Vector3d half = 0.5 * Eigen::Vector3d(0.098, 0.0925, 0.041) + Eigen::Vector3d::Constant(0.06);
-  const auto windows = static_cast<int>(std::floor(duration_s / window_s + 1e-9));
-  std::vector<int> counts(static_cast<std::size_t>(windows), 0);
+  std::vector<TimeNs> hits;
   PointChunk c;
   while (sim.next(c))
-    for (const Point& pt : c.points) {
-      if (pt.is_no_return()) continue;
-      const Eigen::Vector3d q = pt.xyz.cast<double>() - p;
-      if ((q.cwiseAbs() - half).maxCoeff() > 0) continue;
-      const auto k = static_cast<int>(ns_to_s(pt.t) / window_s);
-      if (k < windows) ++counts[static_cast<std::size_t>(k)];
-    }
-  double sum = 0;
-  for (int n : counts) sum += n;
-  return sum / windows;
+    for (const Point& pt : c.points)
+      if (!pt.is_no_return() && ((pt.xyz.cast<double>() - p).cwiseAbs() - half).maxCoeff() <= 0) hits.push_back(pt.t);
+  return hits;
+}
+
+// Mean count per complete window of `window_s`.
+double mean_per_window(const std::vector<TimeNs>& hits, double window_s, double duration_s) {
+  const auto windows = static_cast<int>(std::floor(duration_s / window_s + 1e-9));
+  int n = 0;
+  for (TimeNs t : hits) n += ns_to_s(t) < windows * window_s;
+  return static_cast<double>(n) / windows;
+}
+
+Eigen::Vector3d at(double d, double az_deg, double el_deg) {
+  const double az = deg_to_rad(az_deg), el = deg_to_rad(el_deg);
+  return d * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
 }
 
 TEST(DensityModel, ScalesWithTimeAndInverseSquareDistance) {
@@ -69,16 +74,25 @@ TEST(DensityModel, CalibrationIsSlowRobustAndBounded) {
   EXPECT_LE(m.gain(), 4.0);
 }
 
-// The analytic model against the simulator. The tolerance is a factor of 1.6: the model averages
-// the Tello's cross-section over yaw and treats its guard rings as a solid box (over-estimates by
-// up to ~25 %), and the Horizon's pattern is denser near the centre of its field of view than its
-// FoV average (under-estimates on the axis); online calibration removes the remaining gain.
+// The analytic model against the simulator. The model is a field-of-view average, so the
+// simulated counts are averaged over positions spread across the Horizon's FoV; that mean must
+// lie within a factor 1.6 of the prediction: the Tello's side view is not exactly its yaw-averaged
+// fill (+-20 % with yaw) and a 0.5 s sample of a non-repetitive pattern at a few positions keeps a
+// sampling scatter of ~20 %. Single positions differ more (the pattern's density varies across the
+// FoV), which is what online calibration absorbs.
 TEST(DensityModel, MatchesSimulatedCountsWithinFactor) {
   const SensorSpec& spec = sensor_spec(SensorModel::horizon);
-  DensityModel m(spec, Eigen::Vector3d(0.098, 0.0925, 0.041), 0.5);
+  const TrackerConfig cfg;
+  DensityModel m(spec, cfg.target_size, 0.5, cfg.target_fill);
+  const std::vector<std::pair<double, double>> directions{{0, 0}, {12, 5}, {-25, -4}, {33, 8}, {-8, -9}, {20, -2}};
+  const double duration = 0.5;
   for (double d : {3.0, 6.0, 10.0}) {
+    std::vector<std::vector<TimeNs>> hits;
+    for (const auto& [az, el] : directions) hits.push_back(simulated_hits(at(d, az, el), duration));
     for (double w : {0.02, 0.05, 0.1}) {
-      const double sim = simulated_mean_count(d, 0.3 * d * std::tan(deg_to_rad(20)), w, 0.6);
+      double sum = 0;
+      for (const auto& h : hits) sum += mean_per_window(h, w, duration);
+      const double sim = sum / static_cast<double>(hits.size());
       const double model = m.expected_points(d, w, 0.0);
       std::printf("d=%4.1f m I=%5.3f s simulated %7.2f model %7.2f ratio %.2f\n", d, w, sim, model, sim / model);
       EXPECT_GT(sim, model / 1.6) << d << " m, " << w << " s";

@@ -17,15 +17,20 @@ constexpr double kMinGain = 0.25, kMaxGain = 4.0;
 constexpr double kMinExpected = 2.0;
 }  // namespace
 
-DensityModel::DensityModel(const SensorSpec& sensor, const Eigen::Vector3d& target_size, double reflectivity)
-    : sensor_(&sensor), size_(target_size), reflectivity_(reflectivity) {}
+DensityModel::DensityModel(const SensorSpec& sensor, const Eigen::Vector3d& target_size, double reflectivity,
+                           double fill)
+    : sensor_(&sensor), size_(target_size), reflectivity_(reflectivity), fill_(fill) {}
 
 double DensityModel::effective_area(double distance) const {
   // Seen from the side at an unknown yaw the box is (2/pi)(sx + sy) wide on average and sz tall.
   const double width = 2.0 / std::numbers::pi * (size_.x() + size_.y());
   const double height = size_.z();
   const double d = std::max(distance, 0.0);
-  return (width + d * deg_to_rad(sensor_->beam_div_h_deg)) * (height + d * deg_to_rad(sensor_->beam_div_v_deg));
+  // The footprint grows the outline; the holes of a non-solid side view (fill < 1) stay holes as
+  // long as they are larger than the footprint, which holds at the ranges that matter.
+  const double grown =
+      (width + d * deg_to_rad(sensor_->beam_div_h_deg)) * (height + d * deg_to_rad(sensor_->beam_div_v_deg));
+  return grown - (1.0 - fill_) * width * height;
 }
 
 double DensityModel::detection_probability(double distance) const {

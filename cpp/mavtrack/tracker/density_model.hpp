@@ -12,8 +12,10 @@ namespace mavtrack {
 /// FoV coverage for that integration time; calibrated online from observed counts.
 class DensityModel {
  public:
-  /// `reflectivity` (Lambertian, 0..1) only matters near the detection limit.
-  DensityModel(const SensorSpec& sensor, const Eigen::Vector3d& target_size, double reflectivity = 0.3);
+  /// `reflectivity` (Lambertian, 0..1) only matters near the detection limit; `fill` is the solid
+  /// fraction of the bounding box's side view (1 for a box).
+  DensityModel(const SensorSpec& sensor, const Eigen::Vector3d& target_size, double reflectivity = 0.3,
+               double fill = 1.0);
 
   /// Expected returns on the target at `distance` (m) over `integration_s` seconds while it moves
   /// at `speed` (m/s).
@@ -38,6 +40,7 @@ class DensityModel {
   const SensorSpec* sensor_;
   Eigen::Vector3d size_;
   double reflectivity_;
+  double fill_;
   double gain_ = 1.0;
   double gain_weight_ = 0.0;
 };

@@ -30,7 +30,7 @@ double largest_sigma(const Eigen::Matrix3d& cov) {
 Tracker::Tracker(TrackerConfig config)
     : config_(std::move(config)),
       spec_(&sensor_spec(config_.sensor)),
-      density_(*spec_, config_.target_size, config_.target_reflectivity),
+      density_(*spec_, config_.target_size, config_.target_reflectivity, config_.target_fill),
       policy_(config_, density_),
       extractor_(config_),
       kf_(config_.accel_psd, config_.fixed_lag_s),

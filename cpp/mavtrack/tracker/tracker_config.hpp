@@ -31,6 +31,9 @@ struct TrackerConfig {
   /// Assumed Lambertian reflectivity of the MAV, only used for the detection probability at long
   /// range (white/grey plastic is 0.3-0.6; the lower end keeps the range estimate conservative).
   double target_reflectivity = 0.3;
+  /// Solid fraction of the target's side view within its bounding box. Tello: a 54 x 42 x 41 mm
+  /// body plus four 12 mm tall guard rings fill ~62 % of the 0.121 x 0.041 m yaw-averaged outline.
+  double target_fill = 0.62;
 
   // --- sensor -------------------------------------------------------------------------------
   SensorModel sensor = SensorModel::horizon;

@@ -1,0 +1,139 @@
+#include "mavtrack/tracker/kalman_filter.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <random>
+
+namespace mavtrack {
+namespace {
+
+// Truth drawn from the filter's own model (discrete white-acceleration process), so a consistent
+// filter has NEES ~ chi-square with 6 degrees of freedom.
+TEST(KalmanFilter, NeesIsChiSquareConsistent) {
+  const double q = 4.0, sigma = 0.02, dt = 0.02;
+  const int runs = 100, steps = 100;
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> n01;
+  Matrix6d F, Q;
+  KalmanFilter::transition(dt, q, F, Q);
+  const Matrix6d LQ = Q.llt().matrixL();
+  double nees_sum = 0, nis_sum = 0;
+  int nis_count = 0;
+  for (int r = 0; r < runs; ++r) {
+    KalmanFilter kf(q, 0.25);
+    Vector6d x;
+    x << 3, 1, 1, 1.0, -0.5, 0.2;
+    // The initial estimate is drawn from its own stated uncertainty.
+    Vector6d x0 = x;
+    for (int k = 0; k < 3; ++k) x0[k] += 0.05 * n01(rng);
+    for (int k = 3; k < 6; ++k) x0[k] += 1.0 * n01(rng);
+    kf.initialize(0, x0.head<3>(), x0.tail<3>(), 0.05, 1.0);
+    for (int s = 1; s <= steps; ++s) {
+      Vector6d w;
+      for (int k = 0; k < 6; ++k) w[k] = n01(rng);
+      x = F * x + LQ * w;
+      PositionMeasurement m;
+      m.t = s_to_ns(s * dt);
+      m.z = x.head<3>() + sigma * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
+      m.R = sigma * sigma * Eigen::Matrix3d::Identity();
+      ASSERT_TRUE(kf.update(m));
+      if (s > 10) {
+        nis_sum += kf.last_nis();
+        ++nis_count;
+      }
+    }
+    const Vector6d e = x - kf.state().x;
+    nees_sum += e.dot(kf.state().P.ldlt().solve(e));
+  }
+  const double nees = nees_sum / runs;
+  // 99 % two-sided bounds of chi2(6 * 100) / 100.
+  EXPECT_GT(nees, 5.11);
+  EXPECT_LT(nees, 6.89);
+  EXPECT_NEAR(nis_sum / nis_count, 3.0, 0.3);
+}
+
+TEST(KalmanFilter, OverconfidentProcessNoiseFailsNees) {
+  // The same data with a 100x too small process noise must be detected as inconsistent; this
+  // shows the NEES test above can fail.
+  const double q = 4.0, sigma = 0.02, dt = 0.02;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n01;
+  Matrix6d F, Q;
+  KalmanFilter::transition(dt, q, F, Q);
+  const Matrix6d LQ = Q.llt().matrixL();
+  double nees_sum = 0;
+  for (int r = 0; r < 50; ++r) {
+    KalmanFilter kf(q / 100, 0.25);
+    Vector6d x = Vector6d::Zero();
+    kf.initialize(0, x.head<3>(), x.tail<3>(), 0.05, 1.0);
+    for (int s = 1; s <= 100; ++s) {
+      Vector6d w;
+      for (int k = 0; k < 6; ++k) w[k] = n01(rng);
+      x = F * x + LQ * w;
+      PositionMeasurement m;
+      m.t = s_to_ns(s * dt);
+      m.z = x.head<3>() + sigma * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
+      m.R = sigma * sigma * Eigen::Matrix3d::Identity();
+      kf.update(m);
+    }
+    const Vector6d e = x - kf.state().x;
+    nees_sum += e.dot(kf.state().P.ldlt().solve(e));
+  }
+  EXPECT_GT(nees_sum / 50, 9.0);
+}
+
+std::vector<PositionMeasurement> sequence() {
+  std::vector<PositionMeasurement> ms;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n01;
+  for (int k = 1; k <= 60; ++k) {
+    const double t = 0.013 * k;
+    PositionMeasurement m;
+    m.t = s_to_ns(t);
+    m.z = Eigen::Vector3d(5 + 1.5 * t, std::sin(t), 1.0) + 0.01 * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
+    m.R = (k % 3 == 0 ? 4e-4 : 1e-4) * Eigen::Matrix3d::Identity();
+    ms.push_back(m);
+  }
+  return ms;
+}
+
+TEST(KalmanFilter, OutOfOrderEqualsInOrder) {
+  const auto ms = sequence();
+  KalmanFilter a(4.0, 0.25), b(4.0, 0.25);
+  a.initialize(0, Eigen::Vector3d(5, 0, 1), Eigen::Vector3d::Zero(), 0.1, 1.0);
+  b.initialize(0, Eigen::Vector3d(5, 0, 1), Eigen::Vector3d::Zero(), 0.1, 1.0);
+  for (const auto& m : ms) ASSERT_TRUE(a.update(m));
+  // b: every third measurement (the "MF" one) arrives after the next three ones.
+  std::vector<PositionMeasurement> shuffled = ms;
+  for (std::size_t k = 2; k + 3 < shuffled.size(); k += 4)
+    std::rotate(shuffled.begin() + k, shuffled.begin() + k + 1, shuffled.begin() + k + 4);
+  ASSERT_NE(shuffled[2].t, ms[2].t);
+  for (const auto& m : shuffled) ASSERT_TRUE(b.update(m));
+  EXPECT_EQ(a.state().t, b.state().t);
+  EXPECT_LT((a.state().x - b.state().x).norm(), 1e-9);
+  EXPECT_LT((a.state().P - b.state().P).norm(), 1e-12);
+}
+
+TEST(KalmanFilter, RejectsMeasurementsOlderThanTheLag) {
+  const auto ms = sequence();
+  KalmanFilter kf(4.0, 0.1);
+  kf.initialize(0, Eigen::Vector3d(5, 0, 1), Eigen::Vector3d::Zero(), 0.1, 1.0);
+  for (const auto& m : ms) kf.update(m);
+  PositionMeasurement old = ms[10];
+  EXPECT_FALSE(kf.update(old));
+  PositionMeasurement recent = ms[ms.size() - 2];
+  recent.t += 1;
+  EXPECT_TRUE(kf.update(recent));
+}
+
+TEST(KalmanFilter, PredictsConstantVelocity) {
+  KalmanFilter kf(4.0, 0.25);
+  kf.initialize(0, Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(1, 0, -1), 0.1, 0.1);
+  const KalmanState s = kf.predict(s_to_ns(0.5));
+  EXPECT_TRUE(s.p().isApprox(Eigen::Vector3d(1.5, 2, 2.5)));
+  EXPECT_GT(s.P(0, 0), kf.state().P(0, 0));
+}
+
+}  // namespace
+}  // namespace mavtrack
