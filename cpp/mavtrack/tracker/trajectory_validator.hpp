@@ -27,11 +27,19 @@ struct WorldPoint {
 };
 
 struct ValidatorConfig {
-  double voxel_size = 0.05;        ///< m
-  double corridor_margin = 0.25;   ///< observed points within target half-size + margin of the path count
-  double iou_threshold = 0.3;      ///< verdict threshold (chosen from the ROC, docs/TRACKER.md)
+  /// m; about the Tello's size, so the few returns per voxel a far MAV leaves still meet the
+  /// expected cloud (at 5 cm most of them fall in voxels expected to hold < 0.5 returns).
+  double voxel_size = 0.1;
+  double corridor_margin = 0.25;  ///< observed points within target half-size + margin of the path count
+  /// Verdict threshold: the middle of the gap between the IoU of mistaken tracks and of real
+  /// Tello flights in the ROC (tests/tracker/validator_test.cpp, docs/tracker-validation.md).
+  double iou_threshold = 0.25;
   double dimension_tolerance = 2.0;  ///< observed cross-track extent may exceed the target's by this factor
   int min_states = 5;
+  /// Expected voxels with fewer expected returns than this are "don't care": neither counted as
+  /// missed when empty nor as clutter when hit, so sparse far segments do not sink the IoU.
+  double min_expected = 0.5;
+  int min_dimension_points = 10;  ///< fewer observed points cannot confirm the dimensions
 };
 
 struct ValidationResult {
@@ -40,7 +48,13 @@ struct ValidationResult {
   bool dimensions_ok = false;
   bool valid = false;
   int observed_voxels = 0, expected_voxels = 0;
-  Eigen::Vector3d observed_extent = Eigen::Vector3d::Zero();  ///< cross-track extent of the cloud (m)
+  /// 5-95 % spread of the observed cloud around the path: x = horizontal cross-track, y = vertical,
+  /// z = unused (0). Metres.
+  Eigen::Vector3d observed_extent = Eigen::Vector3d::Zero();
+  /// Largest spreads the dimension check accepts (target size x tolerance + sensor blur), same axes.
+  Eigen::Vector3d allowed_extent = Eigen::Vector3d::Zero();
+  int observed_points = 0;     ///< window points inside the corridor
+  double expected_points = 0;  ///< returns the density model predicts along the path
 };
 
 class TrajectoryValidator {
