@@ -104,8 +104,9 @@ PlyRecordingWriter::PlyRecordingWriter(const std::filesystem::path& path, const 
   if (info.sensor) h += fmt::format("comment mavtrack sensor {}\n", to_string(*info.sensor));
   if (info.sensor_pose) {
     const SensorPose& p = *info.sensor_pose;
-    h += fmt::format("comment mavtrack sensor_pose {} {} {} {} {} {}\n", p.position.x(), p.position.y(), p.position.z(),
-                     rad_to_deg(p.roll), rad_to_deg(p.pitch), rad_to_deg(p.yaw));
+    // Degrees to 12 digits: 15 deg stays "15" after the round trip through radians.
+    h += fmt::format("comment mavtrack sensor_pose {} {} {} {:.12g} {:.12g} {:.12g}\n", p.position.x(), p.position.y(),
+                     p.position.z(), rad_to_deg(p.roll), rad_to_deg(p.pitch), rad_to_deg(p.yaw));
   }
   h += "element point ";
   count_pos_ = static_cast<std::streamoff>(h.size());

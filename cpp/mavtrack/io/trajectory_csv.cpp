@@ -100,6 +100,9 @@ MocapSamples parse_trajectory_csv(std::istream& in, const std::string& source_na
     ct = column({"t", "time", "timestamp"});
     out.format = TrajectoryCsvFormat::plain_s;
   }
+  // Sequence numbers restore the publication times of batched stamps (restore_sequence_times).
+  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  const std::size_t cseq = out.format == TrajectoryCsvFormat::rosbag_ns ? column({"seq"}).value_or(kNone) : kNone;
   const auto cx = column({"x"}), cy = column({"y"}), cz = column({"z"});
   std::vector<std::string> missing;
   if (!ct) missing.emplace_back("rosbagTimestamp or t");
@@ -144,6 +147,11 @@ MocapSamples parse_trajectory_csv(std::istream& in, const std::string& source_na
       if (!v) throw bad(cols[k]);
       p[k] = *v;
     }
+    if (cseq != kNone) {
+      const auto q = cells.size() > cseq ? parse_number<std::int64_t>(cells[cseq]) : std::nullopt;
+      if (!q) throw bad(cseq);
+      out.seq.push_back(*q);
+    }
     out.t.push_back(t);
     out.p.push_back(p);
     first = false;
@@ -158,8 +166,24 @@ MocapSamples read_trajectory_csv(const std::filesystem::path& path) {
   return parse_trajectory_csv(in, path.string());
 }
 
+MocapSamples restore_sequence_times(MocapSamples s) {
+  const std::size_t n = s.t.size();
+  if (s.seq.size() != n || n < 3) return s;
+  for (std::size_t i = 1; i < n; ++i)
+    if (s.seq[i] <= s.seq[i - 1] || s.t[i] < s.t[i - 1]) return s;  // not one publisher's stream
+  std::vector<double> dt;
+  for (std::size_t i = 1; i < n; ++i)
+    if (s.seq[i] == s.seq[i - 1] + 1 && s.t[i] > s.t[i - 1]) dt.push_back(s.t[i] - s.t[i - 1]);
+  if (dt.empty()) return s;
+  std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
+  const double period = 0.97 * dt[dt.size() / 2];
+  for (std::size_t i = n - 1; i-- > 0;)
+    s.t[i] = std::min(s.t[i], s.t[i + 1] - static_cast<double>(s.seq[i + 1] - s.seq[i]) * period);
+  return s;
+}
+
 Trajectory load_mocap_trajectory(const std::filesystem::path& path, const MocapCleaning& cleaning) {
-  const MocapSamples s = read_trajectory_csv(path);
+  const MocapSamples s = restore_sequence_times(read_trajectory_csv(path));
   try {
     return make_from_mocap(s.t, s.p, cleaning);
   } catch (const std::invalid_argument& e) {

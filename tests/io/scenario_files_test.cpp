@@ -1,0 +1,81 @@
+// Every example scenario in config/scenarios/ must load and describe a sensible flight.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "mavtrack/io/scenario_yaml.hpp"
+
+using namespace mavtrack;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Fraction of the target's flight (sampled at 10 Hz) inside the sensor's field of view.
+double fraction_in_fov(const Scenario& sc) {
+  const SensorSpec& spec = sensor_spec(sc.sensor.model);
+  const Eigen::Isometry3d world_to_sensor = sc.sensor.pose.to_world().inverse();
+  int in = 0, n = 0;
+  for (double t = 0; t <= sc.duration; t += 0.1, ++n)
+    in += spec.in_fov((world_to_sensor * sc.target.trajectory.position(t)).normalized());
+  return static_cast<double>(in) / n;
+}
+
+}  // namespace
+
+TEST(ScenarioFiles, ExamplesLoad) {
+  const fs::path dir = fs::path(MAVTRACK_SOURCE_DIR) / "config" / "scenarios";
+  int count = 0;
+  for (const char* name : {"corridor_35m.yaml", "hall_open_area.yaml", "arena_circle.yaml"}) {
+    SCOPED_TRACE(name);
+    const Scenario sc = load_scenario(dir / name);
+    ++count;
+    EXPECT_GT(sc.duration, 10.0);
+    EXPECT_TRUE(sc.scene.ground_z.has_value());
+    EXPECT_FALSE(sc.scene.boxes.empty());
+    EXPECT_GE(fraction_in_fov(sc), 0.99);
+    // The drone is never inside a wall or below the ground.
+    for (double t = 0; t <= sc.duration; t += 0.1) {
+      const Eigen::Vector3d p = sc.target.trajectory.position(t);
+      EXPECT_GT(p.z(), *sc.scene.ground_z + 0.1);
+      for (const Box& b : sc.scene.boxes) {
+        const Eigen::Vector3d d = (Eigen::AngleAxisd(-b.yaw, Eigen::Vector3d::UnitZ()) * (p - b.center)).cwiseAbs();
+        EXPECT_FALSE((d.array() < 0.5 * b.size.array() + 0.15).all()) << "t=" << t;
+      }
+    }
+  }
+  const Scenario corridor = load_scenario(dir / "corridor_35m.yaml");
+  EXPECT_GT(corridor.target.trajectory.position(corridor.duration).x(), 30.0);
+  const Scenario hall = load_scenario(dir / "hall_open_area.yaml");
+  EXPECT_NEAR((hall.target.trajectory.position(0) - hall.sensor.pose.position).norm(), 2.0, 0.1);
+  EXPECT_NEAR((hall.target.trajectory.position(hall.duration) - hall.sensor.pose.position).norm(), 17.0, 0.1);
+  EXPECT_EQ(hall.distractors.size(), 1u);
+  EXPECT_EQ(count, 3);
+  // No other files: each example is covered here.
+  int yaml_files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) yaml_files += e.path().extension() == ".yaml";
+  EXPECT_EQ(yaml_files, 3);
+}
+
+TEST(ScenarioFiles, RealFlightReplaysLoad) {
+  const fs::path shared = fs::path(MAVTRACK_SHARED_DIR) / "data" / "trajectories";
+  if (!fs::is_directory(shared)) GTEST_SKIP() << "shared reference data not found at " << shared;
+  const fs::path dir = fs::path(MAVTRACK_SOURCE_DIR) / "config" / "scenarios" / "real";
+  int count = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".yaml") continue;
+    ++count;
+    SCOPED_TRACE(e.path().filename().string());
+    const Scenario sc = load_scenario(e.path());
+    EXPECT_TRUE(fs::exists(shared / (e.path().stem().string() + ".csv")));
+    EXPECT_GT(sc.duration, 20.0);
+    EXPECT_EQ(sc.sensor.model, SensorModel::avia);
+    EXPECT_GE(fraction_in_fov(sc), 0.999);
+    // Resting on the ground at the start: the body's bottom touches the ground plane.
+    ASSERT_TRUE(sc.scene.ground_z);
+    const double bottom = sc.target.trajectory.position(0).z() - 0.5 * sc.target.shape.extents().z();
+    if (e.path().stem() != "HolybroStdn01") {
+      EXPECT_NEAR(bottom, *sc.scene.ground_z, 0.03);
+    }
+  }
+  EXPECT_EQ(count, 8);
+}
