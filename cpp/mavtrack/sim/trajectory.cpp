@@ -294,9 +294,10 @@ Trajectory make_from_mocap(const std::vector<double>& t_in, const std::vector<Ei
     }
   }
   // Local linear regression (triangular kernel) at time tq over samples [pa, pb).
-  auto fit = [&](double tq, std::size_t pa, std::size_t pb, Eigen::Vector3d& pos, Eigen::Vector3d& vel) {
+  auto fit = [&](double tq, std::size_t pa, std::size_t pb, Eigen::Vector3d& pos, Eigen::Vector3d& vel,
+                 int attempts) {
     double h = opt.smoothing;
-    for (int attempt = 0; attempt < 8; ++attempt, h *= 2) {
+    for (int attempt = 0; attempt < attempts; ++attempt, h *= 2) {
       const auto lo = std::lower_bound(ts.begin() + pa, ts.begin() + pb, tq - h) - ts.begin();
       const auto hi = std::upper_bound(ts.begin() + pa, ts.begin() + pb, tq + h) - ts.begin();
       double sw = 0, st = 0, stt = 0;
@@ -310,14 +311,17 @@ Trajectory make_from_mocap(const std::vector<double>& t_in, const std::vector<Ei
         stp += w * d * ps[i];
       }
       const double det = sw * stt - st * st;
-      if (hi - lo >= 3 && det > 1e-12 * sw * sw * h * h) {
+      // The stamps come in bursts (pairs microseconds apart): a window whose samples bunch in
+      // time makes the slope ill-conditioned and the fit shoots off, so demand a real spread.
+      if (hi - lo >= 3 && det > 0.01 * sw * sw * h * h) {
         pos = (stt * sp - st * stp) / det;
         vel = (sw * stp - st * sp) / det;
-        return;
+        return true;
       }
     }
     pos = ps[pa];
     vel.setZero();
+    return false;
   };
   std::vector<double> out_t;
   std::vector<Eigen::Vector3d> out_p, out_v;
@@ -331,7 +335,10 @@ Trajectory make_from_mocap(const std::vector<double>& t_in, const std::vector<Ei
       const double tq = (i == n) ? t_end : t_begin + i * kSamplePeriod;
       if (!out_t.empty() && tq <= out_t.back() + 1e-6) continue;
       Eigen::Vector3d pos, vel;
-      fit(tq, pc.a, pc.b, pos, vel);
+      // Inside a short hole (< max_gap) a widened window would jump between bandwidths and
+      // extrapolate: leave the hole to the Hermite segment between its edges instead.
+      const bool edge = i == 0 || i == n;
+      if (!fit(tq, pc.a, pc.b, pos, vel, edge ? 8 : 2) && !edge) continue;
       out_t.push_back(tq);
       out_p.push_back(pos);
       out_v.push_back(vel);
