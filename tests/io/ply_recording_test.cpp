@@ -304,3 +304,24 @@ TEST(PlyRecording, RejectsMalformedFiles) {
   EXPECT_THROW(PlyRecordingReader("/nonexistent/x.ply"), InputError);
   fs::remove(path);
 }
+
+// Same scenario and seed: byte-identical recordings; another seed: a different one.
+TEST(PlyRecording, SameSeedGivesIdenticalFile) {
+  auto record = [](std::uint64_t seed, const fs::path& path) {
+    Scenario sc = short_scenario();
+    sc.seed = seed;
+    Simulator sim(sc);
+    PlyRecordingWriter w(path, {0, sc.sensor.model, sc.sensor.pose});
+    PointChunk c;
+    while (sim.next(c)) w.write(c);
+  };
+  const fs::path a = temp_file("seed_a.ply"), b = temp_file("seed_b.ply"), c = temp_file("seed_c.ply");
+  record(7, a);
+  record(7, b);
+  record(8, c);
+  EXPECT_EQ(read_bytes(a), read_bytes(b));
+  EXPECT_NE(read_bytes(a), read_bytes(c));
+  fs::remove(a);
+  fs::remove(b);
+  fs::remove(c);
+}

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <numbers>
 
 #include "mavtrack/io/scenario_yaml.hpp"
 
@@ -25,35 +26,37 @@ double fraction_in_fov(const Scenario& sc) {
 TEST(ScenarioFiles, ExamplesLoad) {
   const fs::path dir = fs::path(MAVTRACK_SOURCE_DIR) / "config" / "scenarios";
   int count = 0;
-  for (const char* name : {"corridor_35m.yaml", "hall_open_area.yaml", "arena_circle.yaml"}) {
-    SCOPED_TRACE(name);
-    const Scenario sc = load_scenario(dir / name);
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().filename().string());
+    const Scenario sc = load_scenario(entry.path());
     ++count;
     EXPECT_GT(sc.duration, 10.0);
-    EXPECT_TRUE(sc.scene.ground_z.has_value());
-    EXPECT_FALSE(sc.scene.boxes.empty());
     EXPECT_GE(fraction_in_fov(sc), 0.99);
-    // The drone is never inside a wall or below the ground.
+    // The drone is never inside a box or below the ground.
     for (double t = 0; t <= sc.duration; t += 0.1) {
       const Eigen::Vector3d p = sc.target.trajectory.position(t);
-      EXPECT_GT(p.z(), *sc.scene.ground_z + 0.1);
+      if (sc.scene.ground_z) {
+        EXPECT_GT(p.z(), *sc.scene.ground_z + 0.1);
+      }
       for (const Box& b : sc.scene.boxes) {
         const Eigen::Vector3d d = (Eigen::AngleAxisd(-b.yaw, Eigen::Vector3d::UnitZ()) * (p - b.center)).cwiseAbs();
         EXPECT_FALSE((d.array() < 0.5 * b.size.array() + 0.15).all()) << "t=" << t;
       }
     }
   }
+  EXPECT_GE(count, 3);
+
   const Scenario corridor = load_scenario(dir / "corridor_35m.yaml");
   EXPECT_GT(corridor.target.trajectory.position(corridor.duration).x(), 30.0);
+  EXPECT_GE(corridor.scene.boxes.size(), 4u);
   const Scenario hall = load_scenario(dir / "hall_open_area.yaml");
+  EXPECT_EQ(hall.sensor.model, SensorModel::horizon);
   EXPECT_NEAR((hall.target.trajectory.position(0) - hall.sensor.pose.position).norm(), 2.0, 0.1);
   EXPECT_NEAR((hall.target.trajectory.position(hall.duration) - hall.sensor.pose.position).norm(), 17.0, 0.1);
   EXPECT_EQ(hall.distractors.size(), 1u);
-  EXPECT_EQ(count, 3);
-  // No other files: each example is covered here.
-  int yaml_files = 0;
-  for (const auto& e : fs::directory_iterator(dir)) yaml_files += e.path().extension() == ".yaml";
-  EXPECT_EQ(yaml_files, 3);
+  const Scenario arena = load_scenario(dir / "arena_circle.yaml");
+  EXPECT_NEAR(arena.duration, 1 + 4 * 2 * std::numbers::pi * 1.5 / 1.0, 0.05);  // start_time + 4 laps
 }
 
 TEST(ScenarioFiles, RealFlightReplaysLoad) {
