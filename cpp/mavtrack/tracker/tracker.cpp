@@ -67,6 +67,18 @@ void Tracker::initialize(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::
   for (Stream& s : streams_) plan_next(s);
   lf_next_ = t + s_to_ns(config_.lf_period_s);
   refresh_reference(t);
+  // The given state is the track's first estimate.
+  Estimate e;
+  e.t = t;
+  e.p = p_world;
+  e.v = v;
+  e.cov_p = kf_.state().P.topLeftCorner<3, 3>();
+  e.sigma = largest_sigma(e.cov_p);
+  e.status = status_;
+  e.stream = streams_.front().id;
+  e.integration_s = 0;
+  e.confidence = track_confidence_;
+  estimates_.push_back(e);
 }
 
 void Tracker::add_odometry(TimeNs t, double robot_yaw) {
@@ -269,10 +281,16 @@ void Tracker::update_status(TimeNs t) {
   const KalmanState pred = kf_.predict(t);
   const double since = ns_to_s(t - last_measurement_t_);
   const double sigma = std::sqrt(pred.P.topLeftCorner<3, 3>().trace() / 3.0);
+  double coast = config_.coast_after_s, lost = config_.lost_after_s;
+  if (config_.mode == TrackerMode::fixed) {
+    // One measurement per frame at best: the rules scale with the frame period.
+    coast = std::max(coast, 1.5 / config_.fixed_hz);
+    lost = std::max(lost, 3.0 / config_.fixed_hz);
+  }
   TrackStatus next = TrackStatus::tracking;
-  if (since > config_.lost_after_s || sigma > config_.lost_pos_sigma)
+  if (since > lost || sigma > config_.lost_pos_sigma)
     next = TrackStatus::lost;
-  else if (since > config_.coast_after_s)
+  else if (since > coast)
     next = TrackStatus::coasting;
   if (next == TrackStatus::lost && status_ != TrackStatus::lost) {
     // The velocity of a lost track is meaningless: search around the last predicted position.
@@ -300,17 +318,28 @@ void Tracker::run_frame(Stream& s) {
   in.point_sigma = point_sigma(distance);
   const Extraction& ex = extractor_.extract(pts, in);
 
+  // Far away the stream's count may be unreachable; then half the expected count suffices.
+  const double expected = density_.expected_points(distance, s.integration_s, in.v.norm());
+  const int required =
+      std::min(s.min_points, std::max(config_.min_cluster_points, static_cast<int>(std::ceil(0.5 * expected))));
   int used = 0;
-  if (ex.found && ex.points >= s.min_points) {
+  if (ex.found && ex.points >= required) {
     PositionMeasurement m;
     m.t = ex.t_mean;
     m.z = ex.centroid;
-    // Centroid covariance: the cluster's own spread (shape sampling, range and angular noise,
-    // residual blur) over n, regularised by the per-point noise for tiny clusters, plus a floor
-    // for the shape error a centroid of few points cannot average out.
+    // Centroid covariance: per axis the larger of the cluster's own spread and the spread of
+    // points sampled uniformly over the MAV's box grown by the beam footprint (a few points cannot
+    // estimate their own spread), plus per-point noise, over n; plus a floor for the shape error a
+    // centroid cannot average out.
     const double n = ex.points;
     const double sp = in.point_sigma;
-    m.R = (ex.spread + sp * sp * Eigen::Matrix3d::Identity()) / n +
+    const double foot = distance * deg_to_rad(std::max(spec_->beam_div_h_deg, spec_->beam_div_v_deg));
+    const double horiz = std::max(config_.target_size.x(), config_.target_size.y()) + foot;
+    const Eigen::Vector3d shape_var =
+        Eigen::Vector3d(horiz * horiz, horiz * horiz, std::pow(config_.target_size.z() + foot, 2)) / 12.0;
+    Eigen::Matrix3d S = ex.spread;
+    for (int k = 0; k < 3; ++k) S(k, k) = std::max(S(k, k), shape_var[k]);
+    m.R = (S + sp * sp * Eigen::Matrix3d::Identity()) / n +
           config_.measurement_floor * config_.measurement_floor * Eigen::Matrix3d::Identity();
     if (status_ == TrackStatus::lost) {
       kf_.initialize(m.t, m.z, Eigen::Vector3d::Zero(), std::sqrt(m.R.trace()), config_.initial_vel_sigma);

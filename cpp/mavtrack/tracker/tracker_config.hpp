@@ -56,9 +56,13 @@ struct TrackerConfig {
   double blur_fraction = 0.5;
 
   // --- extraction ---------------------------------------------------------------------------
-  double gate_sigma = 3.0;              ///< gate radius: this many position sigmas ...
-  double gate_margin = 0.05;            ///< ... plus the MAV's half diagonal, half the blur and this (m)
-  double gate_max_radius = 1.0;         ///< cap, also the reacquisition radius when lost (m)
+  double gate_sigma = 3.0;    ///< gate radius: this many position sigmas ...
+  double gate_margin = 0.05;  ///< ... plus the MAV's half diagonal, half the blur and this (m)
+  double gate_max_radius = 1.0;
+  /// A frame whose expected count is below its stream's min_points (far away) is still accepted
+  /// with half its expected count, but never with fewer points than this: two points in one
+  /// MAV-sized cluster inside a gate of a few sigma are rarely a chance alignment of clutter.
+  int min_cluster_points = 2;           ///< cap, also the reacquisition radius when lost (m)
   bool motion_compensation = true;      ///< move points to the frame's mean time with the velocity
   bool surface_bias_correction = true;  ///< shift the centroid by the hidden half depth of the MAV
   /// Points closer than this to the ground (in units of the ground points' z noise, at least 1 cm)
@@ -66,21 +70,23 @@ struct TrackerConfig {
   double ground_margin_sigma = 3.0;
 
   // --- fusion -------------------------------------------------------------------------------
-  /// White-acceleration spectral density (m^2/s^3): a small quadcopter changes its acceleration
-  /// by ~2 m/s^2 within ~1 s, q = a^2 / tau = 4.
-  double accel_psd = 4.0;
+  /// White-acceleration spectral density (m^2/s^3), q = a^2 dt: a Tello accelerates by up to
+  /// a ~ 3 m/s^2, and measurements come every dt ~ 0.1 s (HF and MF together), so q ~ 1.
+  double accel_psd = 1.0;
   double measurement_floor = 0.01;  ///< unmodelled shape error of one centroid, 1 sigma (m)
   double fixed_lag_s = 0.25;        ///< out-of-order window: > the longest MF frame (0.2 s)
   double initial_pos_sigma = 0.05;  ///< uncertainty of the position given to initialize() (m)
   double initial_vel_sigma = 1.0;   ///< uncertainty of the given velocity (m/s)
 
   // --- track state --------------------------------------------------------------------------
-  /// tracking -> coasting when no measurement for this long (one longest MF frame + margin).
+  /// tracking -> coasting when no measurement for this long (one longest MF frame + margin; in
+  /// fixed mode at least 1.5 frame periods).
   double coast_after_s = 0.25;
-  /// coasting -> lost when no measurement for this long ...
+  /// coasting -> lost when no measurement for this long (fixed mode: at least 3 frame periods) ...
   double lost_after_s = 1.0;
-  /// ... or when the position sigma exceeds this (the gate could no longer separate clutter).
-  double lost_pos_sigma = 0.3;
+  /// ... or when the position sigma exceeds this (the gate, capped at gate_max_radius = 1 m,
+  /// would no longer hold 3 sigma).
+  double lost_pos_sigma = 0.33;
 
   // --- low-frequency validation and keep-in-FoV control ---------------------------------------
   ValidatorConfig validator;

@@ -1,0 +1,255 @@
+#include "mavtrack/io/tracker_config_yaml.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "mavtrack/core/error.hpp"
+
+namespace mavtrack {
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& path, const std::string& problem) const {
+    const int line = n.Mark().line;
+    if (line >= 0) throw InputError(fmt::format("{}:{}: {}: {}", source_, line + 1, path, problem));
+    throw InputError(fmt::format("{}: {}: {}", source_, path, problem));
+  }
+
+  /// Calls `handle(key, value, path)` for each entry of mapping `n`, rejecting keys not in `allowed`.
+  void map(const YAML::Node& n, const std::string& path, std::initializer_list<std::string_view> allowed,
+           const std::function<void(const std::string&, const YAML::Node&, const std::string&)>& handle) const {
+    if (!n.IsMap()) fail(n, path.empty() ? "(top level)" : path, "expected a mapping");
+    for (const auto& kv : n) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string p = path.empty() ? key : path + "." + key;
+      bool ok = false;
+      for (std::string_view a : allowed) ok = ok || a == key;
+      if (!ok) {
+        std::string list;
+        for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        fail(kv.first, p, fmt::format("unknown key (allowed: {})", list));
+      }
+      handle(key, kv.second, p);
+    }
+  }
+
+  double number(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(n, path, "expected a number");
+    double v = 0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, path, fmt::format("expected a number, got '{}'", n.Scalar()));
+    }
+    if (!std::isfinite(v)) fail(n, path, fmt::format("expected a finite number, got '{}'", n.Scalar()));
+    return v;
+  }
+  double positive(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (!(v > 0)) fail(n, path, fmt::format("must be positive, got {}", v));
+    return v;
+  }
+  double non_negative(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (v < 0) fail(n, path, fmt::format("must not be negative, got {}", v));
+    return v;
+  }
+  double fraction(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (!(v > 0 && v <= 1)) fail(n, path, fmt::format("must lie in (0, 1], got {}", v));
+    return v;
+  }
+  int count(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (v < 1 || v != std::floor(v) || v > 1e6)
+      fail(n, path, fmt::format("expected a positive integer, got '{}'", n.Scalar()));
+    return static_cast<int>(v);
+  }
+  bool boolean(const YAML::Node& n, const std::string& path) const {
+    if (n.IsScalar()) {
+      const std::string& s = n.Scalar();
+      if (s == "true") return true;
+      if (s == "false") return false;
+    }
+    fail(n, path, "expected true or false");
+  }
+  std::string string(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(n, path, "expected a string");
+    return n.Scalar();
+  }
+  Eigen::Vector3d vec3(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsSequence() || n.size() != 3) fail(n, path, "expected a list of 3 numbers");
+    Eigen::Vector3d v;
+    for (int i = 0; i < 3; ++i) v[i] = number(n[i], fmt::format("{}[{}]", path, i));
+    return v;
+  }
+  std::optional<double> optional_number(const YAML::Node& n, const std::string& path) const {
+    if (n.IsNull()) return std::nullopt;
+    return number(n, path);
+  }
+
+ private:
+  std::string source_;
+};
+
+void read_stream(const Reader& r, const YAML::Node& n, const std::string& path, StreamLimits& s) {
+  r.map(n, path, {"min_integration_s", "max_integration_s", "min_points"},
+        [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+          if (k == "min_integration_s") s.min_integration_s = r.positive(v, p);
+          if (k == "max_integration_s") s.max_integration_s = r.positive(v, p);
+          if (k == "min_points") s.min_points = r.count(v, p);
+        });
+  if (s.min_integration_s > s.max_integration_s)
+    r.fail(
+        n, path,
+        fmt::format("min_integration_s ({}) exceeds max_integration_s ({})", s.min_integration_s, s.max_integration_s));
+}
+
+}  // namespace
+
+TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::string& source_name,
+                                   const TrackerConfig& base) {
+  TrackerConfig c = base;
+  const Reader r(source_name);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(fmt::format("{}:{}: invalid YAML: {}", source_name, e.mark.line + 1, e.msg));
+  }
+  if (root.IsNull()) return c;
+  r.map(root, "",
+        {"target", "sensor", "mode", "fixed_hz", "streams", "extraction", "fusion", "track", "validator", "fov"},
+        [&](const std::string& key, const YAML::Node& n, const std::string& path) {
+          if (key == "target") {
+            r.map(n, path, {"size", "reflectivity", "fill"},
+                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                    if (k == "size") {
+                      c.target_size = r.vec3(v, p);
+                      if ((c.target_size.array() <= 0).any()) r.fail(v, p, "all sizes must be positive");
+                    }
+                    if (k == "reflectivity") c.target_reflectivity = r.fraction(v, p);
+                    if (k == "fill") c.target_fill = r.fraction(v, p);
+                  });
+          } else if (key == "sensor") {
+            r.map(n, path, {"model", "position", "roll_deg", "pitch_deg", "yaw_deg", "range_noise", "ground_z"},
+                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                    if (k == "model") {
+                      const auto m = parse_sensor_model(r.string(v, p));
+                      if (!m) r.fail(v, p, fmt::format("unknown sensor model '{}'", v.Scalar()));
+                      c.sensor = *m;
+                    }
+                    if (k == "position") c.sensor_pose.position = r.vec3(v, p);
+                    if (k == "roll_deg") c.sensor_pose.roll = deg_to_rad(r.number(v, p));
+                    if (k == "pitch_deg") c.sensor_pose.pitch = deg_to_rad(r.number(v, p));
+                    if (k == "yaw_deg") c.sensor_pose.yaw = deg_to_rad(r.number(v, p));
+                    if (k == "range_noise") {
+                      c.range_noise = r.optional_number(v, p);
+                      if (c.range_noise && !(*c.range_noise > 0)) r.fail(v, p, "must be positive");
+                    }
+                    if (k == "ground_z") c.ground_z = r.optional_number(v, p);
+                  });
+          } else if (key == "mode") {
+            const std::string m = r.string(n, path);
+            if (m == "adaptive")
+              c.mode = TrackerMode::adaptive;
+            else if (m == "fixed")
+              c.mode = TrackerMode::fixed;
+            else
+              r.fail(n, path, fmt::format("expected adaptive or fixed, got '{}'", m));
+          } else if (key == "fixed_hz") {
+            c.fixed_hz = r.positive(n, path);
+          } else if (key == "streams") {
+            r.map(n, path, {"hf", "mf", "lf_window_s", "lf_period_s", "density_safety", "blur_fraction"},
+                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                    if (k == "hf") read_stream(r, v, p, c.hf);
+                    if (k == "mf") read_stream(r, v, p, c.mf);
+                    if (k == "lf_window_s") {
+                      c.lf_window_s = r.number(v, p);
+                      if (c.lf_window_s < 1 || c.lf_window_s > 5) r.fail(v, p, "must lie in 1..5 s");
+                    }
+                    if (k == "lf_period_s") c.lf_period_s = r.positive(v, p);
+                    if (k == "density_safety") {
+                      c.density_safety = r.number(v, p);
+                      if (c.density_safety < 1) r.fail(v, p, "must be at least 1");
+                    }
+                    if (k == "blur_fraction") c.blur_fraction = r.positive(v, p);
+                  });
+          } else if (key == "extraction") {
+            r.map(n, path,
+                  {"gate_sigma", "gate_margin", "gate_max_radius", "min_cluster_points", "motion_compensation",
+                   "surface_bias_correction", "ground_margin_sigma"},
+                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                    if (k == "gate_sigma") c.gate_sigma = r.positive(v, p);
+                    if (k == "gate_margin") c.gate_margin = r.non_negative(v, p);
+                    if (k == "gate_max_radius") c.gate_max_radius = r.positive(v, p);
+                    if (k == "min_cluster_points") c.min_cluster_points = r.count(v, p);
+                    if (k == "motion_compensation") c.motion_compensation = r.boolean(v, p);
+                    if (k == "surface_bias_correction") c.surface_bias_correction = r.boolean(v, p);
+                    if (k == "ground_margin_sigma") c.ground_margin_sigma = r.non_negative(v, p);
+                  });
+          } else if (key == "fusion") {
+            r.map(n, path, {"accel_psd", "measurement_floor", "fixed_lag_s", "initial_pos_sigma", "initial_vel_sigma"},
+                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                    if (k == "accel_psd") c.accel_psd = r.positive(v, p);
+                    if (k == "measurement_floor") c.measurement_floor = r.non_negative(v, p);
+                    if (k == "fixed_lag_s") c.fixed_lag_s = r.non_negative(v, p);
+                    if (k == "initial_pos_sigma") c.initial_pos_sigma = r.positive(v, p);
+                    if (k == "initial_vel_sigma") c.initial_vel_sigma = r.positive(v, p);
+                  });
+          } else if (key == "track") {
+            r.map(n, path, {"coast_after_s", "lost_after_s", "lost_pos_sigma"},
+                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                    if (k == "coast_after_s") c.coast_after_s = r.positive(v, p);
+                    if (k == "lost_after_s") c.lost_after_s = r.positive(v, p);
+                    if (k == "lost_pos_sigma") c.lost_pos_sigma = r.positive(v, p);
+                  });
+            if (c.coast_after_s > c.lost_after_s) r.fail(n, path, "coast_after_s exceeds lost_after_s");
+          } else if (key == "validator") {
+            r.map(n, path, {"voxel_size", "corridor_margin", "iou_threshold", "dimension_tolerance", "min_states"},
+                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                    if (k == "voxel_size") c.validator.voxel_size = r.positive(v, p);
+                    if (k == "corridor_margin") c.validator.corridor_margin = r.non_negative(v, p);
+                    if (k == "iou_threshold") c.validator.iou_threshold = r.fraction(v, p);
+                    if (k == "dimension_tolerance") c.validator.dimension_tolerance = r.positive(v, p);
+                    if (k == "min_states") c.validator.min_states = r.count(v, p);
+                  });
+          } else if (key == "fov") {
+            r.map(n, path, {"enabled", "max_rate", "max_accel", "margin_deg", "gain", "lookahead_s", "deadband_deg"},
+                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                    if (k == "enabled") c.fov.enabled = r.boolean(v, p);
+                    if (k == "max_rate") c.fov.max_rate = r.positive(v, p);
+                    if (k == "max_accel") c.fov.max_accel = r.positive(v, p);
+                    if (k == "margin_deg") c.fov.margin_deg = r.non_negative(v, p);
+                    if (k == "gain") c.fov.gain = r.positive(v, p);
+                    if (k == "lookahead_s") c.fov.lookahead_s = r.non_negative(v, p);
+                    if (k == "deadband_deg") c.fov.deadband_deg = r.non_negative(v, p);
+                  });
+          }
+        });
+  if (c.hf.max_integration_s > c.mf.max_integration_s)
+    throw InputError(fmt::format("{}: streams.hf.max_integration_s exceeds streams.mf.max_integration_s", source_name));
+  return c;
+}
+
+TrackerConfig load_tracker_config(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: cannot open tracker configuration", path.string()));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_tracker_config(ss.str(), path.string());
+}
+
+}  // namespace mavtrack

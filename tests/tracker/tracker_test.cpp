@@ -1,0 +1,175 @@
+#include "mavtrack/tracker/tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "mavtrack/eval/metrics.hpp"
+#include "mavtrack/sim/simulator.hpp"
+
+namespace mavtrack {
+namespace {
+
+// A Horizon at the origin, the ground 1 m below it, and a Tello flying `trajectory`.
+Scenario make_scenario(Trajectory trajectory, std::uint64_t seed = 3) {
+  Scenario sc;
+  sc.seed = seed;
+  sc.sensor.model = SensorModel::horizon;
+  sc.scene.ground_z = -1.0;
+  sc.target.shape = make_tello_shape(0.5);
+  sc.target.trajectory = std::move(trajectory);
+  sc.duration = sc.target.trajectory.end();
+  return sc;
+}
+
+Trajectory hover(const Eigen::Vector3d& p, double duration) {
+  return Trajectory({0.0, duration}, {p, p}, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+}
+
+struct FlightRun {
+  Metrics metrics;
+  std::vector<Estimate> estimates;
+  std::vector<IntegrationDecision> decisions;
+  std::vector<ValidationResult> validations;
+  std::optional<double> ground;
+};
+
+FlightRun fly(const Scenario& sc, const TrackerConfig& cfg) {
+  Simulator sim(sc);
+  Tracker tracker(cfg);
+  const Trajectory& gt = sc.target.trajectory;
+  tracker.initialize(0, gt.position(0.0), gt.velocity(0.0));
+  FlightRun r;
+  PointChunk chunk;
+  auto drain = [&] {
+    for (const Estimate& e : tracker.take_estimates()) r.estimates.push_back(e);
+    for (const auto& d : tracker.take_decisions()) r.decisions.push_back(d);
+    for (const auto& v : tracker.take_validations()) r.validations.push_back(v);
+  };
+  while (sim.next(chunk)) {
+    tracker.process(chunk.points);
+    drain();
+  }
+  tracker.finish();
+  drain();
+  r.ground = tracker.ground_height();
+  std::vector<TrackSample> track;
+  for (const Estimate& e : r.estimates) track.push_back({e.t, e.p, e.v, e.status == TrackStatus::lost});
+  r.metrics = score_track(track, gt, 0.0, sc.duration);
+  return r;
+}
+
+void report(const char* name, const FlightRun& r) {
+  std::printf("%-22s ATE RMSE %.4f m  max %.3f m  persistence %.4f  estimates %d  validations %zu\n", name,
+              r.metrics.ate_rmse_m, r.metrics.max_error_m, r.metrics.persistence, r.metrics.estimates,
+              r.validations.size());
+}
+
+TEST(Tracker, LineAwayFromTheSensor) {
+  const Scenario sc = make_scenario(make_line({3, 0.3, 0}, {8, 0.3, 0}, 1.5, 0.0));
+  const FlightRun r = fly(sc, TrackerConfig{});
+  report("line 3->8 m 1.5 m/s", r);
+  EXPECT_LE(r.metrics.ate_rmse_m, 0.05);
+  EXPECT_GE(r.metrics.persistence, 0.99);
+  // Estimates come in non-decreasing time.
+  for (std::size_t k = 1; k < r.estimates.size(); ++k) ASSERT_LE(r.estimates[k - 1].t, r.estimates[k].t);
+  // Adaptive: the MF integration time grows as the MAV flies away.
+  double mf_first = 0, mf_last = 0;
+  for (const auto& d : r.decisions)
+    if (d.stream == StreamId::mf) {
+      if (mf_first == 0) mf_first = d.integration_s;
+      mf_last = d.integration_s;
+    }
+  EXPECT_GT(mf_last, mf_first);
+}
+
+TEST(Tracker, CircleAtFiveMetres) {
+  const Scenario sc = make_scenario(make_circle({5, 0, 0.2}, 1.5, 1.5, 1.0));
+  const FlightRun r = fly(sc, TrackerConfig{});
+  report("circle r1.5 @5 m", r);
+  EXPECT_LE(r.metrics.ate_rmse_m, 0.05);
+  EXPECT_GE(r.metrics.persistence, 0.99);
+  EXPECT_FALSE(r.validations.empty());
+}
+
+TEST(Tracker, Hover) {
+  const Scenario sc = make_scenario(hover({6, -0.5, 0.3}, 2.0));
+  const FlightRun r = fly(sc, TrackerConfig{});
+  report("hover @6 m", r);
+  EXPECT_LE(r.metrics.ate_rmse_m, 0.03);
+  EXPECT_GE(r.metrics.persistence, 0.99);
+  for (const Estimate& e : r.estimates) EXPECT_NE(e.status, TrackStatus::lost);
+}
+
+TEST(Tracker, FixedOneHertzIsWorseThanAdaptiveOnAFastCircle) {
+  const Scenario sc = make_scenario(make_circle({5, 0, 0}, 1.5, 3.0, 1.0));
+  const FlightRun adaptive = fly(sc, TrackerConfig{});
+  TrackerConfig fixed;
+  fixed.mode = TrackerMode::fixed;
+  fixed.fixed_hz = 1.0;
+  // One frame per second lets the prediction's sigma grow far beyond the adaptive default loss
+  // bound; the baseline is scored on its positions, not declared lost by that rule.
+  fixed.lost_pos_sigma = 10.0;
+  const FlightRun baseline = fly(sc, fixed);
+  report("fast circle adaptive", adaptive);
+  report("fast circle fixed:1", baseline);
+  EXPECT_LE(adaptive.metrics.ate_rmse_m, 0.05);
+  EXPECT_GT(baseline.metrics.ate_rmse_m, 2.0 * adaptive.metrics.ate_rmse_m);
+  EXPECT_LT(baseline.metrics.persistence, adaptive.metrics.persistence);
+}
+
+TEST(Tracker, TakeOffFromTheGround) {
+  // The MAV sits on the ground (1 m below the sensor) for 1 s, then climbs to the sensor's height.
+  const double g = -1.0, z0 = g + 0.5 * 0.041;
+
+  std::vector<double> ts;
+  std::vector<Eigen::Vector3d> ps, vs;
+  for (int k = 0; k <= 250; ++k) {
+    const double s = 0.01 * k;
+    const double climb = s < 1.0 ? 0.0 : std::min(1.0, (s - 1.0) / 1.2);
+    const double smooth = climb * climb * (3 - 2 * climb);
+    const double rate = s < 1.0 || s > 2.2 ? 0.0 : 6 * climb * (1 - climb) / 1.2;
+    ts.push_back(s);
+    ps.emplace_back(5, 0.4, z0 + smooth * (0.0 - z0));
+    vs.emplace_back(0, 0, rate * (0.0 - z0));
+  }
+  const Scenario sc = make_scenario(Trajectory(ts, ps, vs));
+  const FlightRun r = fly(sc, TrackerConfig{});
+  report("take-off", r);
+  ASSERT_TRUE(r.ground.has_value());
+  EXPECT_NEAR(*r.ground, g, 0.02);
+  EXPECT_LE(r.metrics.ate_rmse_m, 0.05);
+  EXPECT_GE(r.metrics.persistence, 0.99);
+  // While on the ground, the track stays on the MAV, not on the ground below it.
+  for (const Estimate& e : r.estimates)
+    if (ns_to_s(e.t) < 0.9) {
+      EXPECT_NEAR(e.p.z(), z0, 0.03) << ns_to_s(e.t);
+    }
+}
+
+TEST(Tracker, SkipsNoReturnsAndNonFinitePoints) {
+  TrackerConfig cfg;
+  Tracker tracker(cfg);
+  tracker.initialize(0, Eigen::Vector3d(5, 0, 0));
+  std::vector<Point> pts;
+  for (int k = 0; k < 3000; ++k) {
+    Point p;
+    p.t = k * 100'000;  // 10 kHz over 0.3 s
+    if (k % 3 == 0) p.xyz = Eigen::Vector3f(5.f + 0.01f * static_cast<float>(k % 5), 0.f, 0.f);
+    if (k % 3 == 1) p.xyz = Eigen::Vector3f(std::nanf(""), 0.f, 0.f);
+    if (k % 7 == 0) p.xyz = Eigen::Vector3f(INFINITY, 0.f, 0.f);
+    pts.push_back(p);
+  }
+  tracker.process(pts);
+  tracker.finish();
+  const auto est = tracker.take_estimates();
+  ASSERT_FALSE(est.empty());
+  for (const Estimate& e : est) {
+    EXPECT_TRUE(e.p.allFinite());
+    EXPECT_NE(e.status, TrackStatus::lost);
+  }
+}
+
+}  // namespace
+}  // namespace mavtrack
