@@ -218,13 +218,17 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                   });
             if (c.coast_after_s > c.lost_after_s) r.fail(n, path, "coast_after_s exceeds lost_after_s");
           } else if (key == "validator") {
-            r.map(n, path, {"voxel_size", "corridor_margin", "iou_threshold", "dimension_tolerance", "min_states"},
+            r.map(n, path,
+                  {"voxel_size", "corridor_margin", "iou_threshold", "dimension_tolerance", "min_states",
+                   "min_expected", "min_dimension_points"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
                     if (k == "voxel_size") c.validator.voxel_size = r.positive(v, p);
                     if (k == "corridor_margin") c.validator.corridor_margin = r.non_negative(v, p);
                     if (k == "iou_threshold") c.validator.iou_threshold = r.fraction(v, p);
                     if (k == "dimension_tolerance") c.validator.dimension_tolerance = r.positive(v, p);
                     if (k == "min_states") c.validator.min_states = r.count(v, p);
+                    if (k == "min_expected") c.validator.min_expected = r.non_negative(v, p);
+                    if (k == "min_dimension_points") c.validator.min_dimension_points = r.count(v, p);
                   });
           } else if (key == "fov") {
             r.map(n, path, {"enabled", "max_rate", "max_accel", "margin_deg", "gain", "lookahead_s", "deadband_deg"},

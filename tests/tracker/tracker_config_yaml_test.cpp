@@ -1,0 +1,125 @@
+#include "mavtrack/io/tracker_config_yaml.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "mavtrack/core/error.hpp"
+
+namespace mavtrack {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+void expect_same(const StreamLimits& a, const StreamLimits& b) {
+  EXPECT_EQ(a.min_integration_s, b.min_integration_s);
+  EXPECT_EQ(a.max_integration_s, b.max_integration_s);
+  EXPECT_EQ(a.min_points, b.min_points);
+}
+
+// config/tracker.yaml documents the defaults: loading it must give exactly the built-in config.
+TEST(TrackerConfigYaml, ShippedFileHoldsTheDefaults) {
+  const TrackerConfig f = load_tracker_config(std::string(MAVTRACK_SOURCE_DIR) + "/config/tracker.yaml");
+  const TrackerConfig d;
+  EXPECT_EQ(f.target_size, d.target_size);
+  EXPECT_EQ(f.target_reflectivity, d.target_reflectivity);
+  EXPECT_EQ(f.target_fill, d.target_fill);
+  EXPECT_EQ(f.sensor, d.sensor);
+  EXPECT_EQ(f.sensor_pose.position, d.sensor_pose.position);
+  EXPECT_EQ(f.sensor_pose.roll, d.sensor_pose.roll);
+  EXPECT_EQ(f.sensor_pose.pitch, d.sensor_pose.pitch);
+  EXPECT_EQ(f.sensor_pose.yaw, d.sensor_pose.yaw);
+  EXPECT_EQ(f.range_noise, d.range_noise);
+  EXPECT_EQ(f.ground_z, d.ground_z);
+  EXPECT_EQ(f.mode, d.mode);
+  EXPECT_EQ(f.fixed_hz, d.fixed_hz);
+  expect_same(f.hf, d.hf);
+  expect_same(f.mf, d.mf);
+  EXPECT_EQ(f.lf_window_s, d.lf_window_s);
+  EXPECT_EQ(f.lf_period_s, d.lf_period_s);
+  EXPECT_EQ(f.density_safety, d.density_safety);
+  EXPECT_EQ(f.blur_fraction, d.blur_fraction);
+  EXPECT_EQ(f.gate_sigma, d.gate_sigma);
+  EXPECT_EQ(f.gate_margin, d.gate_margin);
+  EXPECT_EQ(f.gate_max_radius, d.gate_max_radius);
+  EXPECT_EQ(f.min_cluster_points, d.min_cluster_points);
+  EXPECT_EQ(f.motion_compensation, d.motion_compensation);
+  EXPECT_EQ(f.surface_bias_correction, d.surface_bias_correction);
+  EXPECT_EQ(f.ground_margin_sigma, d.ground_margin_sigma);
+  EXPECT_EQ(f.accel_psd, d.accel_psd);
+  EXPECT_EQ(f.measurement_floor, d.measurement_floor);
+  EXPECT_EQ(f.fixed_lag_s, d.fixed_lag_s);
+  EXPECT_EQ(f.initial_pos_sigma, d.initial_pos_sigma);
+  EXPECT_EQ(f.initial_vel_sigma, d.initial_vel_sigma);
+  EXPECT_EQ(f.coast_after_s, d.coast_after_s);
+  EXPECT_EQ(f.lost_after_s, d.lost_after_s);
+  EXPECT_EQ(f.lost_pos_sigma, d.lost_pos_sigma);
+  EXPECT_EQ(f.validator.voxel_size, d.validator.voxel_size);
+  EXPECT_EQ(f.validator.corridor_margin, d.validator.corridor_margin);
+  EXPECT_EQ(f.validator.iou_threshold, d.validator.iou_threshold);
+  EXPECT_EQ(f.validator.dimension_tolerance, d.validator.dimension_tolerance);
+  EXPECT_EQ(f.validator.min_states, d.validator.min_states);
+  EXPECT_EQ(f.validator.min_expected, d.validator.min_expected);
+  EXPECT_EQ(f.validator.min_dimension_points, d.validator.min_dimension_points);
+  EXPECT_EQ(f.fov.enabled, d.fov.enabled);
+  EXPECT_EQ(f.fov.max_rate, d.fov.max_rate);
+  EXPECT_EQ(f.fov.max_accel, d.fov.max_accel);
+  EXPECT_EQ(f.fov.margin_deg, d.fov.margin_deg);
+  EXPECT_EQ(f.fov.gain, d.fov.gain);
+  EXPECT_EQ(f.fov.lookahead_s, d.fov.lookahead_s);
+  EXPECT_EQ(f.fov.deadband_deg, d.fov.deadband_deg);
+}
+
+TEST(TrackerConfigYaml, OverridesOnlyTheGivenKeys) {
+  const TrackerConfig c = parse_tracker_config(
+      "mode: fixed\nfixed_hz: 5\nsensor: {model: avia, pitch_deg: 10, ground_z: -1.2}\n"
+      "streams: {mf: {min_points: 12}}\nextraction: {motion_compensation: false}\n",
+      "test.yaml");
+  EXPECT_EQ(c.mode, TrackerMode::fixed);
+  EXPECT_EQ(c.fixed_hz, 5.0);
+  EXPECT_EQ(c.sensor, SensorModel::avia);
+  EXPECT_NEAR(c.sensor_pose.pitch, deg_to_rad(10), 1e-12);
+  ASSERT_TRUE(c.ground_z.has_value());
+  EXPECT_EQ(*c.ground_z, -1.2);
+  EXPECT_EQ(c.mf.min_points, 12);
+  EXPECT_EQ(c.mf.max_integration_s, TrackerConfig{}.mf.max_integration_s);
+  EXPECT_FALSE(c.motion_compensation);
+  EXPECT_TRUE(c.surface_bias_correction);
+}
+
+void expect_error(const std::string& text, const std::string& key, const std::string& problem) {
+  try {
+    parse_tracker_config(text, "cfg.yaml");
+    ADD_FAILURE() << "accepted: " << text;
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("cfg.yaml"), HasSubstr(key), HasSubstr(problem))) << text;
+  }
+}
+
+TEST(TrackerConfigYaml, RejectsUnknownKeysAndBadValues) {
+  expect_error("streams: {hf: {min_pionts: 4}}", "streams.hf.min_pionts", "unknown key");
+  expect_error("trackk: {}", "trackk", "unknown key");
+  expect_error("streams: {hf: {min_points: 2.5}}", "streams.hf.min_points", "integer");
+  expect_error("streams: {hf: {min_integration_s: 0.08}}", "streams.hf", "exceeds");
+  expect_error("streams: {lf_window_s: 8}", "streams.lf_window_s", "1..5");
+  expect_error("sensor: {model: velodyne}", "sensor.model", "unknown sensor model");
+  expect_error("mode: sometimes", "mode", "adaptive or fixed");
+  expect_error("fusion: {accel_psd: -1}", "fusion.accel_psd", "positive");
+  expect_error("extraction: {motion_compensation: maybe}", "extraction.motion_compensation", "true or false");
+  expect_error("target: {size: [0.1, 0.1]}", "target.size", "3 numbers");
+  expect_error("track: {coast_after_s: 2, lost_after_s: 1}", "track", "coast_after_s");
+  expect_error("fixed_hz: .nan", "fixed_hz", "finite");
+  expect_error("a: [", "cfg.yaml", "invalid YAML");
+}
+
+TEST(TrackerConfigYaml, MissingFileNamesIt) {
+  try {
+    load_tracker_config("/nonexistent/tracker.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/tracker.yaml"));
+  }
+}
+
+}  // namespace
+}  // namespace mavtrack
