@@ -1,0 +1,131 @@
+#include "mavtrack/tracker/extraction.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace mavtrack {
+namespace {
+
+// Points on the near (sensor-facing, -x) faces of a Tello-sized box at `c`, over [t0, t1).
+void add_mav(std::vector<WorldPoint>& out, const Eigen::Vector3d& c, int n, TimeNs t0, TimeNs t1,
+             const Eigen::Vector3d& v = Eigen::Vector3d::Zero(), std::uint64_t seed = 1) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (int k = 0; k < n; ++k) {
+    const TimeNs t = t0 + (t1 - t0) * k / n;
+    const Eigen::Vector3d face(-0.049, 0.0925 * u(rng), 0.041 * u(rng));
+    out.push_back({(c + face + v * ns_to_s(t - t0)).cast<float>(), t});
+  }
+}
+
+TEST(Extraction, GateRejectsClutterOutsideAndPicksTheClusterNearestThePrediction) {
+  TrackerConfig cfg;
+  cfg.surface_bias_correction = false;
+  Extractor ex(cfg);
+  std::vector<WorldPoint> pts;
+  const Eigen::Vector3d mav(5, 0, 1);
+  add_mav(pts, mav, 12, 0, 50'000'000);
+  add_mav(pts, mav + Eigen::Vector3d(0, 0.25, 0), 30, 0, 50'000'000, Eigen::Vector3d::Zero(), 2);  // inside gate
+  add_mav(pts, mav + Eigen::Vector3d(0, 0, 0.8), 100, 0, 50'000'000, Eigen::Vector3d::Zero(), 3);  // outside
+  std::sort(pts.begin(), pts.end(), [](const WorldPoint& a, const WorldPoint& b) { return a.t < b.t; });
+  ExtractionInput in;
+  in.p_pred = mav + Eigen::Vector3d(0.0, -0.03, 0.0);
+  in.t_ref = 25'000'000;
+  in.gate_radius = 0.4;
+  in.point_sigma = 0.01;
+  const Extraction& r = ex.extract(pts, in);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.gated, 42);   // the 100 points 0.8 m above are outside the gate
+  EXPECT_EQ(r.points, 12);  // the bigger cluster 25 cm away is not the MAV nearest the prediction
+  EXPECT_NEAR((r.centroid - (mav + Eigen::Vector3d(-0.049, 0, 0))).norm(), 0.0, 0.02);
+  // A gate too small to hold anything finds nothing.
+  in.p_pred = mav + Eigen::Vector3d(0, 0, -0.5);
+  in.gate_radius = 0.2;
+  EXPECT_FALSE(ex.extract(pts, in).found);
+}
+
+TEST(Extraction, VisibleSurfaceCorrectionRemovesTheNearSideBias) {
+  TrackerConfig cfg;
+  Extractor ex(cfg);
+  std::vector<WorldPoint> pts;
+  const Eigen::Vector3d mav(5, 0, 0);
+  add_mav(pts, mav, 40, 0, 50'000'000);
+  ExtractionInput in;
+  in.p_pred = mav;
+  in.t_ref = 25'000'000;
+  in.gate_radius = 0.3;
+  const Extraction& r = ex.extract(pts, in);
+  ASSERT_TRUE(r.found);
+  // Face-on the visible face sits 49 mm in front; the yaw-averaged correction is a bit smaller.
+  EXPECT_GT(r.surface_offset, 0.03);
+  EXPECT_LT(r.surface_offset, 0.049);
+  EXPECT_LT(std::abs(r.centroid.x() - mav.x()), 0.015);
+  cfg.surface_bias_correction = false;
+  Extractor raw(cfg);
+  EXPECT_GT(std::abs(raw.extract(pts, in).centroid.x() - mav.x()), 0.04);
+}
+
+TEST(Extraction, VisibleSurfaceOffsetGeometry) {
+  const Eigen::Vector3d cube(0.1, 0.1, 0.1);
+  // Looking straight down at a cube: the top face, half the size above the centre.
+  EXPECT_NEAR(visible_surface_offset(cube, Eigen::Vector3d(0, 0, -1)), 0.05, 1e-9);
+  // Horizontal view of a cube averaged over yaw lies between face-on (s/2) and 45 deg (s/(2 sqrt 2)).
+  const double h = visible_surface_offset(cube, Eigen::Vector3d(1, 0, 0));
+  EXPECT_GT(h, 0.05 / std::sqrt(2.0));
+  EXPECT_LT(h, 0.05);
+}
+
+TEST(Extraction, MotionCompensationStampsAtTheMeanTime) {
+  TrackerConfig cfg;
+  cfg.surface_bias_correction = false;
+  const Eigen::Vector3d v(0, 3.0, 0);  // 3 m/s across the line of sight: 15 cm within 50 ms
+  std::vector<WorldPoint> pts;
+  const Eigen::Vector3d mav0(5, 0, 0);
+  add_mav(pts, mav0, 30, 0, 50'000'000, v);
+  ExtractionInput in;
+  in.p_pred = mav0 + v * 0.025;
+  in.v = v;
+  in.t_ref = 25'000'000;
+  in.gate_radius = 0.3;
+  for (bool comp : {true, false}) {
+    cfg.motion_compensation = comp;
+    Extractor ex(cfg);
+    const Extraction& r = ex.extract(pts, in);
+    ASSERT_TRUE(r.found) << comp;
+    EXPECT_EQ(r.points, 30) << comp;
+    // Either way the centroid is the MAV's position at the points' mean time...
+    const Eigen::Vector3d truth = mav0 + Eigen::Vector3d(-0.049, 0, 0) + v * ns_to_s(r.t_mean);
+    EXPECT_LT((r.centroid - truth).norm(), 0.01) << comp;
+    // ... but only the compensated cloud keeps the MAV's own extent.
+    if (comp) {
+      EXPECT_LT(std::sqrt(r.spread(1, 1)), 0.03);
+    } else {
+      EXPECT_GT(std::sqrt(r.spread(1, 1)), 0.04);
+    }
+  }
+}
+
+TEST(GroundModel, FindsTheLowestDenseLayerDespiteAWall) {
+  GroundModel g;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n01;
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int k = 0; k < 300; ++k) {
+    const TimeNs t = k * 1'000'000;
+    if (k % 3 == 0)
+      g.add(t, static_cast<float>(-0.2 + 0.6 * u(rng)));  // a wall from the ground up
+    else
+      g.add(t, static_cast<float>(-0.2 + 0.004 * n01(rng)));  // the ground at -0.2 m
+  }
+  const auto h = g.update(300'000'000, 0.5, 0.004);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_NEAR(*h, -0.2, 0.005);
+  // Too few recent samples: the estimate is kept, not replaced.
+  EXPECT_NEAR(*g.update(2'000'000'000, 0.5, 0.004), -0.2, 0.005);
+  GroundModel empty;
+  EXPECT_FALSE(empty.update(0, 0.5, 0.004).has_value());
+}
+
+}  // namespace
+}  // namespace mavtrack
