@@ -1,0 +1,43 @@
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "mavtrack/io/scenario_yaml.hpp"
+#include "mavtrack/io/track_output.hpp"
+#include "options.hpp"
+#include "progress.hpp"
+
+namespace mavtrack::cli {
+
+void add_eval(CLI::App& app) {
+  struct Args {
+    std::string scenario, config, mode = "adaptive", json, out;
+    bool no_fov_control = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("eval", "Simulate a scenario, track it and score the track");
+  cmd->add_option("scenario", args->scenario, "Scenario file (YAML)")->required();
+  cmd->add_option("--config", args->config, "Tracker configuration (YAML)");
+  cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ");
+  cmd->add_option("--json", args->json, "Write the metrics to this JSON file")->required();
+  cmd->add_option("--out", args->out, "Also write trajectory.tum, estimates.csv, ground_truth.tum and plots here");
+  cmd->add_flag("--no-fov-control", args->no_fov_control, "Do not turn the robot to keep the MAV in view");
+  cmd->callback([args] {
+    const TrackerConfig cfg = make_config(args->config, args->mode);
+    const Scenario scenario = load_scenario(args->scenario);
+    Progress progress("eval", scenario.duration);
+    EvalOptions opt;
+    opt.keep_in_fov = !args->no_fov_control;
+    opt.progress = [&](TimeNs t) { progress.update(ns_to_s(t)); };
+    const EvalResult r = evaluate(scenario, cfg, opt);
+    progress.done();
+    nlohmann::json j = metrics_json(r.metrics, r.stats, r.validated_fraction);
+    j["scenario"] = args->scenario;
+    j["mode"] = args->mode;
+    write_json(j, args->json);
+    if (!args->out.empty()) write_run_outputs(r, scenario, args->out);
+    fmt::print("{} ({})\n", args->scenario, args->mode);
+    print_eval_table(r, scenario.duration);
+  });
+}
+
+}  // namespace mavtrack::cli

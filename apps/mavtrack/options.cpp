@@ -1,0 +1,128 @@
+#include "options.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <charconv>
+#include <sstream>
+
+#include "mavtrack/core/error.hpp"
+#include "mavtrack/io/svg_plot.hpp"
+#include "mavtrack/io/track_output.hpp"
+#include "mavtrack/io/tum.hpp"
+#include "mavtrack/io/tracker_config_yaml.hpp"
+
+namespace mavtrack::cli {
+
+TrackerConfig make_config(const std::string& config_file, const std::string& mode) {
+  TrackerConfig cfg = config_file.empty() ? TrackerConfig{} : load_tracker_config(config_file);
+  if (mode.empty() || mode == "adaptive") {
+    if (!mode.empty()) cfg.mode = TrackerMode::adaptive;
+    return cfg;
+  }
+  const std::string prefix = "fixed:";
+  if (mode.rfind(prefix, 0) == 0) {
+    const std::string hz = mode.substr(prefix.size());
+    double value = 0;
+    const auto [ptr, ec] = std::from_chars(hz.data(), hz.data() + hz.size(), value);
+    if (ec == std::errc() && ptr == hz.data() + hz.size() && value > 0 && value <= 1000) {
+      cfg.mode = TrackerMode::fixed;
+      cfg.fixed_hz = value;
+      return cfg;
+    }
+  }
+  throw InputError(fmt::format("--mode '{}': expected 'adaptive' or 'fixed:HZ' with 0 < HZ <= 1000", mode));
+}
+
+Eigen::Vector3d parse_vector3(const std::string& text, const std::string& option) {
+  std::array<double, 3> v{};
+  std::size_t pos = 0;
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t end = k < 2 ? text.find(',', pos) : text.size();
+    if (end == std::string::npos) break;
+    const std::string part = text.substr(pos, end - pos);
+    const auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), v[k]);
+    if (ec != std::errc() || ptr != part.data() + part.size() || part.empty() || !std::isfinite(v[k]))
+      throw InputError(fmt::format("{} '{}': expected three numbers X,Y,Z in metres", option, text));
+    pos = end + 1;
+    if (k == 2) return {v[0], v[1], v[2]};
+  }
+  throw InputError(fmt::format("{} '{}': expected three numbers X,Y,Z in metres", option, text));
+}
+
+void make_output_dir(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw InputError(fmt::format("{}: cannot create output directory ({})", dir.string(), ec.message()));
+}
+
+void write_run_outputs(const EvalResult& r, const Scenario& scenario, const std::filesystem::path& dir) {
+  make_output_dir(dir);
+  {
+    TrackWriter writer(dir);
+    for (const Estimate& e : r.estimates) writer.write(e);
+    for (const ValidationResult& v : r.validations) writer.write(v);
+  }
+  const Trajectory& truth = scenario.target.trajectory;
+  write_ground_truth_tum(truth, 0.0, scenario.duration, 100.0, dir / "ground_truth.tum");
+
+  // Top view: truth vs estimate (lost stretches break the line); and error over time.
+  PlotSeries gt, est, err;
+  gt.label = "ground truth";
+  gt.color = "#222";
+  est.label = "estimate";
+  est.color = "#d62728";
+  err.label = "position error";
+  err.color = "#d62728";
+  for (double t = 0; t <= scenario.duration; t += 0.02) {
+    const bool ok = truth.available(t);
+    gt.x.push_back(ok ? truth.position(t).x() : NAN);
+    gt.y.push_back(ok ? truth.position(t).y() : NAN);
+  }
+  for (const Estimate& e : r.estimates) {
+    const bool ok = e.status != TrackStatus::lost;
+    est.x.push_back(ok ? e.p.x() : NAN);
+    est.y.push_back(ok ? e.p.y() : NAN);
+    const double t = ns_to_s(e.t);
+    err.x.push_back(t);
+    err.y.push_back(ok && truth.available(t) ? 100.0 * (e.p - truth.position(t)).norm() : NAN);
+  }
+  est.width = 1.2;
+  Plot top;
+  top.title = "Trajectory (top view)";
+  top.x_label = "x (m)";
+  top.y_label = "y (m)";
+  top.series = {gt, est};
+  top.equal_aspect = true;
+  top.height = 480;
+  write_svg(top, dir / "trajectory.svg");
+  Plot e;
+  e.title = "Position error";
+  e.x_label = "time (s)";
+  e.y_label = "error (cm)";
+  e.series = {err};
+  e.y_min = 0;
+  write_svg(e, dir / "error.svg");
+}
+
+void print_eval_table(const EvalResult& r, double duration_s) {
+  std::array<int, 3> per_stream{};
+  for (const Estimate& e : r.estimates)
+    if (e.status != TrackStatus::lost) ++per_stream[static_cast<int>(e.stream)];
+  int valid = 0;
+  for (const ValidationResult& v : r.validations) valid += v.valid;
+  const Metrics& m = r.metrics;
+  fmt::print("  ATE RMSE            {:8.3f} m\n", m.ate_rmse_m);
+  fmt::print("  max error           {:8.3f} m\n", m.max_error_m);
+  fmt::print("  persistence         {:8.3f}   (ground truth {:.1f} s, {} loss(es))\n", m.persistence,
+             m.gt_duration_s, m.track_losses);
+  fmt::print("  estimates  HF {:.1f} Hz, MF {:.1f} Hz, LF {:.1f} Hz\n", per_stream[0] / duration_s,
+             per_stream[1] / duration_s, per_stream[2] / duration_s);
+  fmt::print("  validation          {}/{} windows passed\n", valid, r.validations.size());
+  fmt::print("  points processed    {}  in {:.2f} s of tracker time ({:.1f} M points/s)\n",
+             r.stats.points_processed, r.stats.processing_s,
+             r.stats.processing_s > 0 ? 1e-6 * r.stats.points_processed / r.stats.processing_s : 0.0);
+}
+
+}  // namespace mavtrack::cli

@@ -1,0 +1,28 @@
+// Options shared by the sub-commands.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+
+#include "mavtrack/eval/run.hpp"
+#include "mavtrack/tracker/tracker_config.hpp"
+
+namespace mavtrack::cli {
+
+/// Tracker configuration from an optional YAML file and a --mode string ("adaptive" or
+/// "fixed:HZ"); throws InputError naming the option on a bad value.
+TrackerConfig make_config(const std::string& config_file, const std::string& mode);
+/// Parses "X,Y,Z" (metres).
+Eigen::Vector3d parse_vector3(const std::string& text, const std::string& option);
+/// Creates `dir` (and parents); throws InputError when that fails.
+void make_output_dir(const std::filesystem::path& dir);
+
+/// Writes trajectory.tum, estimates.csv, validations.csv, ground_truth.tum and trajectory.svg
+/// (top view and error over time) of an evaluation into `dir`.
+void write_run_outputs(const EvalResult& r, const Scenario& scenario, const std::filesystem::path& dir);
+
+/// Prints the short result table of an evaluation.
+void print_eval_table(const EvalResult& r, double duration_s);
+
+}  // namespace mavtrack::cli

@@ -1,0 +1,48 @@
+// Progress reporting: a bar on a terminal, one line per second otherwise (logs, CI).
+#pragma once
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+namespace mavtrack::cli {
+
+class Progress {
+ public:
+  Progress(std::string label, double total) : label_(std::move(label)), total_(total), tty_(isatty(STDOUT_FILENO)) {}
+
+  void update(double done) {
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    if (tty_) {
+      if (since < 0.1) return;
+      const double f = total_ > 0 ? std::min(1.0, done / total_) : 0.0;
+      const int w = 30, n = static_cast<int>(f * w);
+      std::printf("\r%s [%s%s] %5.1f%%", label_.c_str(), std::string(n, '#').c_str(), std::string(w - n, ' ').c_str(),
+                  100 * f);
+      std::fflush(stdout);
+      drawn_ = true;
+    } else {
+      if (since < 1.0) return;
+      std::printf("%s: %.1f / %.1f s\n", label_.c_str(), done, total_);
+      std::fflush(stdout);
+    }
+    last_ = now;
+  }
+
+  void done() {
+    if (drawn_) std::printf("\r%s [%s] 100.0%%\n", label_.c_str(), std::string(30, '#').c_str());
+    std::fflush(stdout);
+  }
+
+ private:
+  std::string label_;
+  double total_;
+  bool tty_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace mavtrack::cli

@@ -1,0 +1,115 @@
+#include <fmt/format.h>
+
+#include <atomic>
+#include <csignal>
+#include <optional>
+
+#include "commands.hpp"
+#include "mavtrack/core/error.hpp"
+#include "mavtrack/io/ply_recording.hpp"
+#include "mavtrack/io/track_output.hpp"
+#include "options.hpp"
+#include "progress.hpp"
+
+namespace mavtrack::cli {
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_signal(int) { g_interrupted = true; }
+
+/// Ends the stream on SIGINT/SIGTERM or on a read error, so that everything read before is
+/// still tracked and written; the error is reported afterwards.
+class GuardedSource : public PointSource {
+ public:
+  explicit GuardedSource(PointSource& inner) : inner_(inner) {}
+  bool next(PointChunk& chunk) override {
+    if (g_interrupted || error_) return false;
+    try {
+      return inner_.next(chunk);
+    } catch (const InputError& e) {
+      error_ = e;
+      return false;
+    }
+  }
+  const std::optional<InputError>& error() const { return error_; }
+
+ private:
+  PointSource& inner_;
+  std::optional<InputError> error_;
+};
+
+}  // namespace
+
+void add_track(CLI::App& app) {
+  struct Args {
+    std::string input, init, config, mode = "adaptive", out;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("track", "Track the MAV in a recording");
+  cmd->add_option("input", args->input, "Recording (PLY with per-point time, see docs/FORMATS.md)")->required();
+  cmd->add_option("--init", args->init, "Initial MAV position X,Y,Z (m, world frame)")->required();
+  cmd->add_option("--config", args->config, "Tracker configuration (YAML, defaults: config/tracker.yaml)");
+  cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ");
+  cmd->add_option("--out", args->out, "Output directory")->required();
+  cmd->callback([args] {
+    TrackerConfig cfg = make_config(args->config, args->mode);
+    const Eigen::Vector3d init = parse_vector3(args->init, "--init");
+    PlyRecordingReader reader(args->input);
+    // The recording's own sensor description wins over the configuration's defaults.
+    if (reader.info().sensor) cfg.sensor = *reader.info().sensor;
+    if (reader.info().sensor_pose) cfg.sensor_pose = *reader.info().sensor_pose;
+    const std::filesystem::path dir(args->out);
+    make_output_dir(dir);
+
+    Tracker tracker(cfg);
+    TrackWriter writer(dir);
+    GuardedSource source(reader);
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+
+    bool initialized = false;
+    TrackSink sink;
+    sink.estimate = [&](const Estimate& e) { writer.write(e); };
+    sink.validation = [&](const ValidationResult& v) { writer.write(v); };
+    std::optional<Progress> progress;
+    TimeNs t0 = 0;
+    sink.progress = [&](TimeNs t) {
+      if (!progress) progress.emplace("track", 0.0);
+      progress->update(ns_to_s(t - t0));
+    };
+    auto before = [&](const PointChunk& chunk) {
+      if (!initialized) {
+        t0 = chunk.begin();
+        tracker.initialize(chunk.begin(), init);
+        initialized = true;
+      }
+    };
+    int estimates = 0, lost = 0;
+    auto count = sink.estimate;
+    sink.estimate = [&](const Estimate& e) {
+      count(e);
+      ++estimates;
+      lost += e.status == TrackStatus::lost;
+    };
+    const RunStats stats = run_tracker(source, tracker, sink, before);
+    if (progress) progress->done();
+
+    nlohmann::json summary = {{"input", args->input},
+                              {"mode", args->mode},
+                              {"sensor", std::string(to_string(cfg.sensor))},
+                              {"points_processed", stats.points_processed},
+                              {"processing_s", stats.processing_s},
+                              {"total_s", stats.total_s},
+                              {"sensor_time_s", ns_to_s(stats.last_t - stats.first_t)},
+                              {"estimates", estimates},
+                              {"lost_estimates", lost},
+                              {"interrupted", g_interrupted.load()},
+                              {"error", source.error() ? source.error()->what() : ""}};
+    write_json(summary, dir / "summary.json");
+    fmt::print("{} estimates from {} points -> {}\n", estimates, stats.points_processed, dir.string());
+    if (source.error()) throw InputError(source.error()->what());
+    if (g_interrupted) throw InputError("interrupted; the outputs hold everything tracked until then");
+  });
+}
+
+}  // namespace mavtrack::cli

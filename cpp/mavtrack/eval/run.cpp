@@ -1,0 +1,111 @@
+#include "mavtrack/eval/run.hpp"
+
+#include <chrono>
+
+#include "mavtrack/sim/simulator.hpp"
+
+namespace mavtrack {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void drain(Tracker& tracker, const TrackSink& sink) {
+  for (const Estimate& e : tracker.take_estimates())
+    if (sink.estimate) sink.estimate(e);
+  for (const ValidationResult& v : tracker.take_validations())
+    if (sink.validation) sink.validation(v);
+  for (const IntegrationDecision& d : tracker.take_decisions())
+    if (sink.decision) sink.decision(d);
+}
+
+}  // namespace
+
+RunStats run_tracker(PointSource& source, Tracker& tracker, const TrackSink& sink,
+                     const std::function<void(const PointChunk&)>& before_chunk) {
+  RunStats stats;
+  const auto t_start = std::chrono::steady_clock::now();
+  PointChunk chunk;
+  bool first = true;
+  TimeNs next_progress = 0;
+  const TimeNs progress_step = s_to_ns(sink.progress_period_s);
+  while (source.next(chunk)) {
+    if (chunk.points.empty()) continue;
+    if (first) {
+      stats.first_t = chunk.begin();
+      next_progress = stats.first_t + progress_step;
+      first = false;
+    }
+    if (before_chunk) before_chunk(chunk);
+    const auto t0 = std::chrono::steady_clock::now();
+    tracker.process(chunk.points);
+    stats.processing_s += seconds_since(t0);
+    stats.points_processed += static_cast<std::int64_t>(chunk.points.size());
+    stats.last_t = chunk.end();
+    drain(tracker, sink);
+    if (sink.progress && stats.last_t >= next_progress) {
+      sink.progress(stats.last_t);
+      next_progress = stats.last_t + progress_step;
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  tracker.finish();
+  stats.processing_s += seconds_since(t0);
+  drain(tracker, sink);
+  stats.total_s = seconds_since(t_start);
+  return stats;
+}
+
+TrackerConfig config_for_scenario(const Scenario& scenario, TrackerConfig base) {
+  base.sensor = scenario.sensor.model;
+  base.sensor_pose = scenario.sensor.pose;
+  if (scenario.sensor.range_noise) base.range_noise = scenario.sensor.range_noise;
+  if (scenario.scene.ground_z && !base.ground_z) base.ground_z = scenario.scene.ground_z;
+  return base;
+}
+
+std::vector<TrackSample> track_samples(const std::vector<Estimate>& estimates) {
+  std::vector<TrackSample> out;
+  out.reserve(estimates.size());
+  for (const Estimate& e : estimates) out.push_back({e.t, e.p, e.v, e.status == TrackStatus::lost});
+  return out;
+}
+
+EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const EvalOptions& options) {
+  EvalResult result;
+  Simulator sim(scenario);
+  Tracker tracker(config_for_scenario(scenario, config));
+  const Trajectory& truth = scenario.target.trajectory;
+  tracker.initialize(0, truth.position(truth.start()));
+
+  TrackSink sink;
+  sink.estimate = [&](const Estimate& e) { result.estimates.push_back(e); };
+  sink.validation = [&](const ValidationResult& v) { result.validations.push_back(v); };
+  sink.decision = [&](const IntegrationDecision& d) { result.decisions.push_back(d); };
+  sink.progress = options.progress;
+  // Odometry first (the robot knows its own yaw), then the closed-loop command for what follows.
+  auto before = [&](const PointChunk& chunk) {
+    tracker.add_odometry(chunk.begin(), sim.robot_yaw(chunk.begin()));
+    tracker.add_odometry(chunk.end(), sim.robot_yaw(chunk.end()));
+  };
+  struct ClosedLoop : PointSource {
+    Simulator& sim;
+    Tracker& tracker;
+    bool enabled;
+    ClosedLoop(Simulator& s, Tracker& t, bool e) : sim(s), tracker(t), enabled(e) {}
+    bool next(PointChunk& c) override {
+      if (enabled) sim.command_yaw_rate(tracker.yaw_rate_command());
+      return sim.next(c);
+    }
+  } source(sim, tracker, options.keep_in_fov);
+  result.stats = run_tracker(source, tracker, sink, before);
+
+  result.metrics = score_track(track_samples(result.estimates), truth, 0.0, scenario.duration, options.metrics);
+  int valid = 0;
+  for (const ValidationResult& v : result.validations) valid += v.valid;
+  result.validated_fraction = result.validations.empty() ? 0.0 : static_cast<double>(valid) / result.validations.size();
+  return result;
+}
+
+}  // namespace mavtrack

@@ -1,0 +1,74 @@
+#include "mavtrack/io/track_output.hpp"
+
+#include <fmt/format.h>
+
+#include "mavtrack/core/error.hpp"
+
+namespace mavtrack {
+
+std::string_view to_string(TrackStatus s) {
+  switch (s) {
+    case TrackStatus::tracking: return "tracking";
+    case TrackStatus::coasting: return "coasting";
+    case TrackStatus::lost: return "lost";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(StreamId s) {
+  switch (s) {
+    case StreamId::hf: return "hf";
+    case StreamId::mf: return "mf";
+    case StreamId::lf: return "lf";
+  }
+  return "unknown";
+}
+
+TrackWriter::TrackWriter(const std::filesystem::path& dir)
+    : tum_(dir / "trajectory.tum"), csv_(dir / "estimates.csv"), validations_(dir / "validations.csv"),
+      csv_path_(dir / "estimates.csv") {
+  if (!csv_ || !validations_) throw InputError(fmt::format("{}: cannot open output files", dir.string()));
+  csv_ << "t,x,y,z,vx,vy,vz,sigma,stream,points,integration_s,status,confidence\n";
+  validations_ << "t_begin,t_end,iou,dimensions_ok,valid,observed_voxels,expected_voxels,extent_x,extent_y,extent_z\n";
+  csv_.flush();
+  validations_.flush();
+}
+
+void TrackWriter::write(const Estimate& e) {
+  if (e.status != TrackStatus::lost) tum_.write(TumPose{ns_to_s(e.t), e.p, Eigen::Quaterniond::Identity()});
+  csv_ << fmt::format("{:.9f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f},{:.5f},{},{},{:.4f},{},{:.3f}\n", ns_to_s(e.t),
+                      e.p.x(), e.p.y(), e.p.z(), e.v.x(), e.v.y(), e.v.z(), e.sigma, to_string(e.stream), e.points,
+                      e.integration_s, to_string(e.status), e.confidence);
+  csv_.flush();
+}
+
+void TrackWriter::write(const ValidationResult& v) {
+  validations_ << fmt::format("{:.6f},{:.6f},{:.4f},{},{},{},{},{:.4f},{:.4f},{:.4f}\n", ns_to_s(v.t_begin),
+                              ns_to_s(v.t_end), v.iou, v.dimensions_ok ? 1 : 0, v.valid ? 1 : 0, v.observed_voxels,
+                              v.expected_voxels, v.observed_extent.x(), v.observed_extent.y(), v.observed_extent.z());
+  validations_.flush();
+}
+
+nlohmann::json metrics_json(const Metrics& m, const RunStats& stats, double validated_fraction) {
+  return {{"ate_rmse_m", m.ate_rmse_m},
+          {"max_error_m", m.max_error_m},
+          {"mean_error_m", m.mean_error_m},
+          {"persistence", m.persistence},
+          {"track_losses", m.track_losses},
+          {"validated_fraction", validated_fraction},
+          {"gt_duration_s", m.gt_duration_s},
+          {"estimates", m.estimates},
+          {"first_lock_s", m.first_lock_s},
+          {"points_processed", stats.points_processed},
+          {"processing_s", stats.processing_s},
+          {"total_s", stats.total_s}};
+}
+
+void write_json(const nlohmann::json& j, const std::filesystem::path& path) {
+  std::ofstream out(path);
+  if (!out) throw InputError(fmt::format("{}: cannot open for writing", path.string()));
+  out << j.dump(2) << "\n";
+  if (!out.flush()) throw InputError(fmt::format("{}: write failed", path.string()));
+}
+
+}  // namespace mavtrack

@@ -1,0 +1,40 @@
+// Files the tracker's front ends write: trajectory.tum, estimates.csv, validations.csv and the
+// JSON summaries. Writers flush after every record so an interrupted run keeps what it produced.
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "mavtrack/eval/metrics.hpp"
+#include "mavtrack/eval/run.hpp"
+#include "mavtrack/io/tum.hpp"
+#include "mavtrack/tracker/tracker.hpp"
+
+namespace mavtrack {
+
+std::string_view to_string(TrackStatus s);
+std::string_view to_string(StreamId s);
+
+/// trajectory.tum (non-lost estimates; identity orientation) + estimates.csv (every estimate:
+/// t, x, y, z, vx, vy, vz, sigma, stream, points, integration time, status, confidence) +
+/// validations.csv, all in `dir`.
+class TrackWriter {
+ public:
+  explicit TrackWriter(const std::filesystem::path& dir);
+  void write(const Estimate& e);
+  void write(const ValidationResult& v);
+
+ private:
+  TumWriter tum_;
+  std::ofstream csv_, validations_;
+  std::filesystem::path csv_path_;
+};
+
+/// JSON object with the metrics of a run (the keys of `mavtrack eval --json`).
+nlohmann::json metrics_json(const Metrics& m, const RunStats& stats, double validated_fraction);
+
+/// Writes `j` to `path` (pretty-printed); throws InputError on failure.
+void write_json(const nlohmann::json& j, const std::filesystem::path& path);
+
+}  // namespace mavtrack
