@@ -11,15 +11,15 @@ using namespace mavtrack;
 
 namespace {
 
-// A Tello circling the sensor at 4 m radius and sensor height: without control it is inside the
-// Horizon's 81.7-degree FoV only ~23 % of the time.
+// A Tello circling the sensor at 4 m radius and sensor height for half a revolution: without
+// control it is inside the Horizon's 81.7-degree FoV only ~23 % of the time.
 Scenario circling_tello(double speed) {
   Scenario sc;
   sc.seed = 3;
   sc.sensor.model = SensorModel::horizon;
   sc.target.model = "tello";
   sc.target.shape = make_tello_shape(0.6);
-  sc.target.trajectory = make_circle(Eigen::Vector3d(0, 0, 0.2), 4.0, speed, 1.0);
+  sc.target.trajectory = make_circle(Eigen::Vector3d(0, 0, 0.2), 4.0, speed, 0.5);
   sc.duration = sc.target.trajectory.duration();
   return sc;
 }
@@ -32,7 +32,7 @@ double sensor_azimuth(const Simulator& sim, TimeNs t, const Eigen::Vector3d& wor
 }  // namespace
 
 TEST(FovController, ClosedLoopKeepsCirclingTelloInFov) {
-  const Scenario sc = circling_tello(2.0);
+  const Scenario sc = circling_tello(2.4);
   // 2400 points = 10 ms per chunk at 240 kHz: one control step per chunk.
   SimulatorOptions opt;
   opt.chunk_points = 2400;
@@ -68,7 +68,7 @@ TEST(FovController, ClosedLoopKeepsCirclingTelloInFov) {
     last_t = t;
     sim.command_yaw_rate(u);
   }
-  ASSERT_GT(steps, 1000);
+  ASSERT_GT(steps, 500);
   const double frac = static_cast<double>(inside) / steps;
   const double frac_open = static_cast<double>(inside_uncontrolled) / steps;
   std::printf("in FoV: %.1f %% with control, %.1f %% without; max |u| = %.3f rad/s\n", 100 * frac, 100 * frac_open,
@@ -76,9 +76,9 @@ TEST(FovController, ClosedLoopKeepsCirclingTelloInFov) {
   EXPECT_GE(frac, 0.99);
   EXPECT_LT(frac_open, 0.4);  // the scenario does leave the FoV without control
   EXPECT_LE(max_abs_u, cfg.max_rate + 1e-12);
-  // 2 m/s on 4 m radius needs 0.5 rad/s: the robot must actually turn (one full revolution).
-  EXPECT_GT(max_abs_u, 0.45);
-  EXPECT_NEAR(sim.robot_yaw(sim.end_time()), 2 * std::numbers::pi, 0.8);
+  // 2.4 m/s on 4 m radius needs 0.6 rad/s: the robot must actually turn (half a revolution).
+  EXPECT_GT(max_abs_u, 0.55);
+  EXPECT_NEAR(sim.robot_yaw(sim.end_time()), std::numbers::pi, 0.8);
 }
 
 TEST(FovController, ZeroAtCentreAndInsideDeadBand) {

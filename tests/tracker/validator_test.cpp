@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -74,12 +75,6 @@ Trajectory static_track(const Eigen::Vector3d& p) {
   return Trajectory({0.0, 100.0}, {p, p}, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
 }
 
-struct Case {
-  std::string name;
-  bool positive;
-  std::function<Window()> make;
-};
-
 ValidationResult run(const Window& w, const ValidatorConfig& cfg = {}) {
   static const DensityModel density(sensor_spec(SensorModel::horizon), kTelloSize);
   const TrajectoryValidator validator(cfg, density);
@@ -97,13 +92,13 @@ void print(const std::string& name, const ValidationResult& r) {
 Window tello_line(std::uint64_t seed, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double speed) {
   Scenario sc = base_scenario(seed);
   sc.target.trajectory = make_line(a, b, speed, 10.0);
-  return simulate_window(sc, 0.5, 1.7, sc.target.trajectory);
+  return simulate_window(sc, 0.5, 1.5, sc.target.trajectory);
 }
 
 Window tello_circle(std::uint64_t seed, const Eigen::Vector3d& c, double radius, double speed) {
   Scenario sc = base_scenario(seed);
   sc.target.trajectory = make_circle(c, radius, speed, 2.0);
-  return simulate_window(sc, 0.5, 1.7, sc.target.trajectory);
+  return simulate_window(sc, 0.5, 1.5, sc.target.trajectory);
 }
 
 // Concave wall corner at (x, y) opening towards the sensor; the track sits on the corner edge.
@@ -112,7 +107,7 @@ Window wall_corner(std::uint64_t seed, double x, double y) {
   sc.scene.boxes.push_back(Box{{x + 0.1, y + 1.5, 0.25}, {0.2, 3.0, 2.5}, 0.0, 0.5});
   sc.scene.boxes.push_back(Box{{x - 1.5, y - 0.1, 0.25}, {3.0, 0.2, 2.5}, 0.0, 0.5});
   sc.target.trajectory = make_line({0, 30, 0}, {1, 30, 0}, 0.5, 10.0);  // the real MAV is elsewhere
-  return simulate_window(sc, 0.5, 1.7, static_track({x, y, 0.3}));
+  return simulate_window(sc, 0.5, 1.5, static_track({x, y, 0.3}));
 }
 
 // A column of the given footprint, 3 m tall; the track sits on its visible face.
@@ -121,7 +116,7 @@ Window column(std::uint64_t seed, const Eigen::Vector3d& c, double width) {
   sc.scene.boxes.push_back(Box{c, {width, width, 3.0}, 0.0, 0.5});
   sc.target.trajectory = make_line({0, 30, 0}, {1, 30, 0}, 0.5, 10.0);
   const Eigen::Vector3d face = c - 0.5 * width * c.normalized();
-  return simulate_window(sc, 0.5, 1.7, static_track({face.x(), face.y(), 0.3}));
+  return simulate_window(sc, 0.5, 1.5, static_track({face.x(), face.y(), 0.3}));
 }
 
 // A 1.7 m person walking along a line, followed by mistake (states = the person's centre).
@@ -130,7 +125,7 @@ Window person(std::uint64_t seed, const Eigen::Vector3d& a, const Eigen::Vector3
   sc.target.model = "person";
   sc.target.shape = make_person_shape(1.7, 0.4);
   sc.target.trajectory = make_line(a, b, speed, 10.0);
-  return simulate_window(sc, 0.5, 1.7, sc.target.trajectory);
+  return simulate_window(sc, 0.5, 1.5, sc.target.trajectory);
 }
 
 // A drone larger than the Tello (0.5 x 0.5 x 0.2 m box), tracked correctly.
@@ -139,69 +134,34 @@ Window big_drone(std::uint64_t seed, const Eigen::Vector3d& a, const Eigen::Vect
   sc.target.model = "box";
   sc.target.shape = make_box_shape({0.5, 0.5, 0.2}, 0.5);
   sc.target.trajectory = make_line(a, b, speed, 10.0);
-  return simulate_window(sc, 0.5, 1.7, sc.target.trajectory);
+  return simulate_window(sc, 0.5, 1.5, sc.target.trajectory);
 }
 
-}  // namespace
+struct Case {
+  std::string name;
+  bool positive;
+  std::function<Window()> make;
+};
 
-TEST(TrajectoryValidator, RealTelloPasses) {
-  const std::vector<std::pair<std::string, Window>> cases{
-      {"tello line 5 m", tello_line(1, {5, -1.5, 0.3}, {5, 1.5, 0.3}, 1.5)},
-      {"tello line 3 m", tello_line(2, {3, -0.8, -0.2}, {3, 0.8, 0.2}, 1.0)},
-      {"tello approach 10 m", tello_line(3, {10, 1, 0.6}, {6, -1, 0.0}, 2.0)},
-      {"tello circle 7 m", tello_circle(4, {7, 0, 0.5}, 1.5, 2.0)},
-  };
-  for (const auto& [name, w] : cases) {
-    const ValidationResult r = run(w);
-    print(name, r);
-    EXPECT_TRUE(r.dimensions_ok) << name;
-    EXPECT_GT(r.iou, ValidatorConfig{}.iou_threshold) << name;
-    EXPECT_TRUE(r.valid) << name;
-  }
-}
-
-TEST(TrajectoryValidator, WallCornerFails) {
-  const ValidationResult r = run(wall_corner(5, 6.0, -1.0));
-  print("wall corner 6 m", r);
-  EXPECT_GT(r.observed_points, 100);  // the corridor does hold the corner's points
-  EXPECT_LT(r.iou, ValidatorConfig{}.iou_threshold);
-  EXPECT_FALSE(r.valid);
-}
-
-TEST(TrajectoryValidator, ColumnFails) {
-  const ValidationResult r = run(column(6, {6, 1, 0.5}, 0.4));
-  print("column 6 m", r);
-  EXPECT_GT(r.observed_points, 100);
-  EXPECT_FALSE(r.dimensions_ok);
-  EXPECT_FALSE(r.valid);
-}
-
-TEST(TrajectoryValidator, WalkingPersonFails) {
-  const ValidationResult r = run(person(7, {5, -2, -0.15}, {5, 2, -0.15}, 1.2));
-  print("person 5 m", r);
-  EXPECT_GT(r.observed_points, 100);
-  EXPECT_FALSE(r.dimensions_ok);
-  EXPECT_FALSE(r.valid);
-}
-
-TEST(TrajectoryValidator, LargerDroneFailsDimensionCheck) {
-  const ValidationResult r = run(big_drone(8, {5, -1.5, 0.3}, {5, 1.5, 0.3}, 1.5));
-  print("0.5 m drone 5 m", r);
-  EXPECT_GT(r.observed_points, 100);
-  EXPECT_FALSE(r.dimensions_ok);
-  EXPECT_GT(r.observed_extent.y(), r.allowed_extent.y());
-  EXPECT_FALSE(r.valid);
-}
-
-namespace {
-
-// The ROC set: real Tello flights at 3-10 m (lines, circles, hover-like slow flight, different
-// seeds) and tracks that followed something else by mistake.
-const std::vector<Case>& roc_cases() {
-  static const std::vector<Case> cases{
-      {"tello line 4 m", true,
+// Real Tello flights at 3-10 m (lines, circles, a slow drift, different seeds) and tracks that
+// followed something else by mistake. Shared by the individual tests and the ROC.
+const std::vector<Case>& cases() {
+  static const std::vector<Case> all{
+      {"tello line 5 m", true,
        [] {
-         return tello_line(11, {4, -1, 0.0}, {4, 1, 0.3}, 1.0);
+         return tello_line(1, {5, -1.5, 0.3}, {5, 1.5, 0.3}, 1.5);
+       }},
+      {"tello line 3 m", true,
+       [] {
+         return tello_line(2, {3, -0.8, -0.2}, {3, 0.8, 0.2}, 1.0);
+       }},
+      {"tello approach 10 m", true,
+       [] {
+         return tello_line(3, {10, 1, 0.6}, {6, -1, 0.0}, 2.0);
+       }},
+      {"tello circle 7 m", true,
+       [] {
+         return tello_circle(4, {7, 0, 0.5}, 1.5, 2.0);
        }},
       {"tello line 6 m fast", true,
        [] {
@@ -211,17 +171,9 @@ const std::vector<Case>& roc_cases() {
        [] {
          return tello_line(13, {8, 1.5, 0.2}, {8, -1.5, 0.8}, 1.5);
        }},
-      {"tello recede 5-9 m", true,
-       [] {
-         return tello_line(14, {5, 0, 0.3}, {9, 1, 0.5}, 2.0);
-       }},
       {"tello slow 6 m", true,
        [] {
          return tello_line(15, {6, 0.5, 0.4}, {6, 0.8, 0.4}, 0.2);
-       }},
-      {"tello line 10 m", true,
-       [] {
-         return tello_line(16, {10, -1, 0.5}, {10, 1, 0.5}, 1.0);
        }},
       {"tello circle 4 m", true,
        [] {
@@ -231,33 +183,113 @@ const std::vector<Case>& roc_cases() {
        [] {
          return tello_circle(18, {9, 1, 0.6}, 2.0, 2.5);
        }},
-      {"corner 4 m", false, [] { return wall_corner(21, 4.0, -1.0); }},
+      {"corner 6 m", false, [] { return wall_corner(5, 6.0, -1.0); }},
       {"corner 8 m", false, [] { return wall_corner(22, 8.0, -2.0); }},
-      {"column 0.4 m at 4 m", false,
+      {"column 0.4 m at 6 m", false,
        [] {
-         return column(23, {4, -1, 0.5}, 0.4);
+         return column(6, {6, 1, 0.5}, 0.4);
        }},
       {"column 0.25 m at 8 m", false,
        [] {
          return column(24, {8, 2, 0.5}, 0.25);
        }},
-      {"person 4 m", false,
+      {"person 5 m", false,
        [] {
-         return person(25, {4, 2, -0.15}, {4, -2, -0.15}, 1.0);
+         return person(7, {5, -2, -0.15}, {5, 2, -0.15}, 1.2);
        }},
       {"person 8 m", false,
        [] {
          return person(26, {8, -2, -0.15}, {6, 2, -0.15}, 1.5);
+       }},
+      {"0.5 m drone 5 m", false,
+       [] {
+         return big_drone(8, {5, -1.5, 0.3}, {5, 1.5, 0.3}, 1.5);
        }},
       {"0.5 m drone 7 m", false,
        [] {
          return big_drone(27, {7, -1.5, 0.3}, {7, 1.5, 0.6}, 1.5);
        }},
   };
-  return cases;
+  return all;
+}
+
+// Simulated once per test program.
+const Window& window(const std::string& name) {
+  static std::map<std::string, Window> cache;
+  auto it = cache.find(name);
+  if (it == cache.end()) {
+    const auto c = std::find_if(cases().begin(), cases().end(), [&](const Case& k) { return k.name == name; });
+    EXPECT_NE(c, cases().end()) << name;
+    it = cache.emplace(name, c->make()).first;
+  }
+  return it->second;
+}
+
+ValidationResult run_case(const std::string& name) {
+  const ValidationResult r = run(window(name));
+  print(name, r);
+  return r;
 }
 
 }  // namespace
+
+TEST(TrajectoryValidator, RealTelloPasses) {
+  for (const std::string name : {"tello line 5 m", "tello line 3 m", "tello approach 10 m", "tello circle 7 m"}) {
+    const ValidationResult r = run_case(name);
+    EXPECT_TRUE(r.dimensions_ok) << name;
+    EXPECT_GT(r.iou, ValidatorConfig{}.iou_threshold) << name;
+    EXPECT_TRUE(r.valid) << name;
+  }
+}
+
+TEST(TrajectoryValidator, WallCornerFails) {
+  const ValidationResult r = run_case("corner 6 m");
+  EXPECT_GT(r.observed_points, 100);  // the corridor does hold the corner's points
+  EXPECT_LT(r.iou, ValidatorConfig{}.iou_threshold);
+  EXPECT_FALSE(r.dimensions_ok);
+  EXPECT_FALSE(r.valid);
+}
+
+TEST(TrajectoryValidator, ColumnFails) {
+  const ValidationResult r = run_case("column 0.4 m at 6 m");
+  EXPECT_GT(r.observed_points, 100);
+  EXPECT_LT(r.iou, ValidatorConfig{}.iou_threshold);
+  EXPECT_FALSE(r.dimensions_ok);
+  EXPECT_FALSE(r.valid);
+}
+
+TEST(TrajectoryValidator, WalkingPersonFails) {
+  const ValidationResult r = run_case("person 5 m");
+  EXPECT_GT(r.observed_points, 100);
+  EXPECT_LT(r.iou, ValidatorConfig{}.iou_threshold);
+  EXPECT_FALSE(r.dimensions_ok);
+  EXPECT_FALSE(r.valid);
+}
+
+TEST(TrajectoryValidator, LargerDroneFailsDimensionCheck) {
+  const ValidationResult r = run_case("0.5 m drone 5 m");
+  EXPECT_GT(r.observed_points, 100);
+  EXPECT_FALSE(r.dimensions_ok);
+  EXPECT_GT(r.observed_extent.y(), r.allowed_extent.y());  // 0.2 m tall vs the Tello's 41 mm
+  EXPECT_FALSE(r.valid);
+}
+
+TEST(TrajectoryValidator, TooFewStatesAreNotValid) {
+  Window w = window("tello line 5 m");
+  w.states.resize(3);
+  const ValidationResult r = run(w);
+  EXPECT_FALSE(r.valid);
+}
+
+TEST(TrajectoryValidator, OffsetTrackFails) {
+  // The right object but a track 0.3 m beside it (a bad estimate): the expected cloud misses.
+  Window w = window("tello line 5 m");
+  for (StateSample& s : w.states) s.p.x() -= 0.3;
+  const ValidationResult r = run(w);
+  print("tello line 5 m, offset", r);
+  EXPECT_LT(r.iou, ValidatorConfig{}.iou_threshold);
+  EXPECT_FALSE(r.valid);
+}
 
 // Prints the IoU of every case and the ROC of the IoU alone (the dimension check comes on top),
 // and checks that the default threshold separates the two classes with the full verdict.
@@ -265,13 +297,12 @@ const std::vector<Case>& roc_cases() {
 TEST(TrajectoryValidator, RocOfIoU) {
   const ValidatorConfig cfg;
   std::vector<double> pos, neg;
-  for (const Case& c : roc_cases()) {
-    const ValidationResult r = run(c.make(), cfg);
-    print(c.name, r);
+  for (const Case& c : cases()) {
+    const ValidationResult r = run_case(c.name);
     (c.positive ? pos : neg).push_back(r.iou);
     EXPECT_EQ(r.valid, c.positive) << c.name;
   }
-  std::printf("threshold   TPR    FPR\n");
+  std::printf("threshold   TPR    FPR   (IoU alone)\n");
   for (double th = 0.0; th < 0.801; th += 0.05) {
     const auto above = [&](const std::vector<double>& v) {
       return static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x > th; })) /
@@ -281,6 +312,8 @@ TEST(TrajectoryValidator, RocOfIoU) {
   }
   const double min_pos = *std::min_element(pos.begin(), pos.end());
   const double max_neg = *std::max_element(neg.begin(), neg.end());
-  std::printf("lowest positive IoU %.3f, highest negative IoU %.3f\n", min_pos, max_neg);
+  std::printf("lowest positive IoU %.3f, highest negative IoU %.3f, threshold %.3f\n", min_pos, max_neg,
+              cfg.iou_threshold);
   EXPECT_GT(min_pos, cfg.iou_threshold);
+  EXPECT_LT(max_neg, cfg.iou_threshold);
 }

@@ -98,7 +98,7 @@ std::vector<HermiteSpline::Sample> HermiteSpline::sample_by_arc_length(double sp
   std::vector<Sample> out;
   if (empty()) return out;
   const double L = length();
-  if (L <= 0 || spacing <= 0) {
+  if (L <= 1e-9 || spacing <= 0) {  // a hover: rounding of equal knots leaves ~1e-15 m
     out.push_back({t_.front(), 0.0, p_.front()});
     return out;
   }

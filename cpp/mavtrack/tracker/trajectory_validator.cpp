@@ -177,7 +177,8 @@ ValidationResult TrajectoryValidator::validate(std::span<const StateSample> stat
       if (d2 < best) {
         best = d2;
         nearest = x;
-        tangent = len2 > 0 ? Eigen::Vector3d(seg / std::sqrt(len2)) : Eigen::Vector3d::Zero();
+        // Segments of a hover (rounding-level lengths) have no meaningful direction.
+        tangent = len2 > 1e-8 ? Eigen::Vector3d(seg / std::sqrt(len2)) : Eigen::Vector3d::Zero();
       }
     }
     if (path.size() == 1) best = (q - nearest).squaredNorm();
