@@ -3,17 +3,103 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <unordered_set>
 
 #include "mavtrack/core/pose.hpp"
 #include "mavtrack/core/random.hpp"
 
 namespace mavtrack {
+namespace {
+
+// Model parameters in degrees and Hz (see docs/SIMULATOR.md for where they come from).
+struct Model {
+  ScanPattern::Mapping mapping;
+  std::vector<double> rotor_hz;
+  std::vector<ScanPattern::Term> terms;  // amplitudes and phases in degrees
+  double u0, v0;                         // centre, degrees
+  std::vector<Eigen::Vector2d> lasers;   // (u, v) offsets, degrees
+  double overscan_deg;
+  // Rotors that share another rotor's power-on phase (driven by one motor through gears), as
+  // (rotor, source) pairs.
+  std::vector<std::pair<int, int>> geared = {};
+};
+
+// Laser stack shared by the Horizon and the Avia: six lasers ~0.9 deg apart vertically. Offsets
+// measured on a real Horizon scan (median elevation of each line minus the mean of its firing
+// group), in firing order 0..5.
+const std::vector<Eigen::Vector2d> kSixStack = {{0.0, 1.340},  {0.0, 2.227},  {0.0, -2.232},
+                                                {0.0, -1.339}, {0.0, -0.444}, {0.0, 0.447}};
+
+// Two counter-rotating wedges of equal deflection `a` (u) and `a * k` (v): the classic rosette,
+// whose petals all pass through the centre, turning by (f1 + f2) per second.
+std::vector<ScanPattern::Term> rosette(double a, double k) {
+  return {{0, 1, a, 0.0, a * k, -90.0}, {1, 1, a, 0.0, a * k, -90.0}};
+}
+
+Model model_for(SensorModel m) {
+  using M = ScanPattern::Mapping;
+  switch (m) {
+    case SensorModel::horizon:
+      // Least-squares fit to the real Horizon scan (/work/shared/data/livox): a fast, nearly
+      // linear azimuth sweep (122.7 Hz, with its 3rd harmonic: the sweep is slightly
+      // triangular, and the vertical wobble that steps ~1.2 deg at the turnarounds) and a slow
+      // 10.3 Hz circular wander of radius ~11 deg that carries the sweep up and down and left
+      // and right. The rates are incommensurate, so the sweep never retraces itself.
+      return {M::az_el,
+              {122.68, 10.30},
+              {{0, 1, 27.45, 0.0, 0.546, -84.8}, {0, 3, 1.107, 1.1, 0.566, -85.2}, {1, 1, 11.42, 0.0, 10.74, 90.3}},
+              0.0,
+              0.0,
+              kSixStack,
+              1.5};
+    case SensorModel::avia: {
+      // Rosette over the 70.4 deg circle; the 4.5 deg laser stack adds the extra vertical
+      // extent of the quoted 77.2 deg.
+      const double a = 0.5 * 35.2, k = (38.6 - 2.232) / 35.2;
+      return {M::deflection, {262.1, -163.905}, rosette(a, k), 0.0, 0.0, kSixStack, 0.3};
+    }
+    case SensorModel::mid40: return {M::deflection, {262.1, -163.905}, rosette(9.6, 1.0), 0.0, 0.0, {{0.0, 0.0}}, 0.0};
+    case SensorModel::mid70: return {M::deflection, {262.1, -163.905}, rosette(17.6, 1.0), 0.0, 0.0, {{0.0, 0.0}}, 0.0};
+    case SensorModel::tele15: {
+      // Scaled Avia optics: 14.5 deg rosette, laser stack 1.7 deg tall.
+      std::vector<Eigen::Vector2d> lasers;
+      for (const Eigen::Vector2d& o : kSixStack) lasers.emplace_back(0.0, o.y() * (0.85 / 2.232));
+      const double a = 0.5 * 7.25, k = (8.1 - 0.85) / 7.25;
+      return {M::deflection, {262.1, -163.905}, rosette(a, k), 0.0, 0.0, lasers, 0.1};
+    }
+    case SensorModel::mid360:
+      // The head spins at rotor 0's rate; two wedges sweep the elevation band non-repetitively.
+      // The four lasers look in four directions 90 deg apart, staggered vertically.
+      return {M::spinning,
+              {10.1, 173.3, -23.9},
+              {{1, 1, 0.0, 0.0, 20.0, 0.0}, {2, 1, 0.0, 0.0, 8.0, 0.0}},
+              0.0,
+              22.5,
+              {{0.0, -0.75}, {90.0, 0.75}, {180.0, -0.25}, {270.0, 0.25}},
+              0.0};
+  }
+  return model_for(SensorModel::horizon);
+}
+
+}  // namespace
 
 ScanPattern::ScanPattern(SensorModel model, std::uint64_t seed) : spec_(&sensor_spec(model)) {
-  for (std::size_t k = 0; k < phase_.size(); ++k)
-    phase_[k] = 2.0 * std::numbers::pi * uniform01(seed, 0x5ca9ULL, k);
-  laser_offset_.assign(spec_->lasers, Eigen::Vector2d::Zero());
+  const Model md = model_for(model);
+  mapping_ = md.mapping;
+  rotor_hz_ = md.rotor_hz;
+  for (std::size_t r = 0; r < rotor_hz_.size(); ++r) {
+    omega_.push_back(2.0 * std::numbers::pi * rotor_hz_[r] / spec_->point_rate);
+    phase_.push_back(2.0 * std::numbers::pi * uniform01(seed, 0x5ca9ULL, r));
+  }
+  for (const auto& [r, src] : md.geared) phase_[static_cast<std::size_t>(r)] = phase_[static_cast<std::size_t>(src)];
+  for (const Term& t : md.terms) {
+    const double pu = deg_to_rad(t.pu), pv = deg_to_rad(t.pv), au = deg_to_rad(t.au), av = deg_to_rad(t.av);
+    terms_.push_back({t.rotor, t.harmonic, au * std::cos(pu), au * std::sin(pu), av * std::cos(pv), av * std::sin(pv)});
+  }
+  u0_ = deg_to_rad(md.u0);
+  v0_ = deg_to_rad(md.v0);
+  for (const Eigen::Vector2d& o : md.lasers) laser_offset_.push_back(o * (std::numbers::pi / 180.0));
+  laser_offset_.resize(spec_->lasers, Eigen::Vector2d::Zero());
+  overscan_deg_ = md.overscan_deg;
 }
 
 TimeNs ScanPattern::time(std::int64_t index) const {
@@ -28,30 +114,72 @@ std::int64_t ScanPattern::first_index_at(TimeNs t) const {
 }
 
 Eigen::Vector3d ScanPattern::direction(std::int64_t index) const {
-  // Placeholder two-prism pattern; see docs/SIMULATOR.md.
-  const double t = static_cast<double>(index) / spec_->point_rate;
-  const double a = 2 * std::numbers::pi * 114.0 * t + phase_[0];
-  const double b = 2 * std::numbers::pi * 10.3 * t + phase_[1];
-  const double az = deg_to_rad(0.5 * spec_->fov_h_deg) * (0.75 * std::cos(a) + 0.25 * std::cos(b));
-  const double el = deg_to_rad(spec_->fov_v_min_deg + 0.5 * spec_->fov_v_deg) +
-                    deg_to_rad(0.5 * spec_->fov_v_deg) * (0.05 * std::sin(a) + 0.8 * std::sin(b));
-  return Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  const auto x = static_cast<double>(index);
+  const Eigen::Vector2d& off = laser_offset_[static_cast<std::size_t>(line(index))];
+  double u = u0_ + off.x(), v = v0_ + off.y();
+  for (const FastTerm& term : terms_) {
+    const auto r = static_cast<std::size_t>(term.rotor);
+    // The phase is reduced before scaling by the harmonic so that long recordings keep
+    // full precision.
+    const double theta = term.harmonic * std::fmod(omega_[r] * x + phase_[r], 2.0 * std::numbers::pi);
+    const double c = std::cos(theta), s = std::sin(theta);
+    // a cos(theta + p) = a cos p cos theta - a sin p sin theta
+    u += term.uc * c - term.us * s;
+    v += term.vc * c - term.vs * s;
+  }
+  if (mapping_ == Mapping::spinning) u += omega_[0] * x + phase_[0];
+  if (mapping_ == Mapping::deflection) {
+    const double r = std::hypot(u, v);
+    if (r < 1e-12) return Eigen::Vector3d::UnitX();
+    const double sr = std::sin(r) / r;
+    return Eigen::Vector3d(std::cos(r), sr * u, sr * v);
+  }
+  const double ce = std::cos(v);
+  return Eigen::Vector3d(ce * std::cos(u), ce * std::sin(u), std::sin(v));
 }
 
 double fov_coverage(const ScanPattern& pattern, double duration_s, double cell_deg) {
   const SensorSpec& s = pattern.spec();
-  std::unordered_set<std::int64_t> cells;
-  const auto n = static_cast<std::int64_t>(duration_s * s.point_rate);
+  const double el_lo = s.fov_v_min_deg, el_hi = s.fov_v_min_deg + s.fov_v_deg;
+  const int rows = static_cast<int>(std::ceil((el_hi - el_lo) / cell_deg));
+  // Row r spans elevations [el_lo + r cell, el_lo + (r+1) cell); its azimuth cells are
+  // cell / cos(el) wide, so every cell covers about cell^2 of solid angle.
+  std::vector<int> cols(rows), first(rows + 1, 0);
+  for (int r = 0; r < rows; ++r) {
+    const double el = el_lo + (r + 0.5) * cell_deg;
+    cols[r] = std::max(1, static_cast<int>(std::floor(360.0 * std::cos(deg_to_rad(el)) / cell_deg)));
+    first[r + 1] = first[r] + cols[r];
+  }
+  auto cell_dir = [&](int r, int c) {
+    const double el = deg_to_rad(el_lo + (r + 0.5) * cell_deg);
+    const double az = deg_to_rad(-180.0 + (c + 0.5) * 360.0 / cols[r]);
+    return Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  };
+  // 0: outside the FoV, 1: inside and not yet hit, 2: hit.
+  std::vector<std::uint8_t> state(static_cast<std::size_t>(first[rows]), 0);
+  std::int64_t total = 0;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols[r]; ++c)
+      if (s.in_fov(cell_dir(r, c))) {
+        state[static_cast<std::size_t>(first[r] + c)] = 1;
+        ++total;
+      }
+  std::int64_t hit = 0;
+  const auto n = static_cast<std::int64_t>(std::llround(duration_s * s.point_rate));
   for (std::int64_t i = 0; i < n; ++i) {
     const Eigen::Vector3d d = pattern.direction(i);
-    const double az = rad_to_deg(std::atan2(d.y(), d.x()));
     const double el = rad_to_deg(std::asin(std::clamp(d.z(), -1.0, 1.0)));
-    const auto ia = static_cast<std::int64_t>(std::floor(az / cell_deg));
-    const auto ie = static_cast<std::int64_t>(std::floor(el / cell_deg));
-    cells.insert(ia * 100000 + ie);
+    const auto r = static_cast<int>(std::floor((el - el_lo) / cell_deg));
+    if (r < 0 || r >= rows) continue;
+    const double az = rad_to_deg(std::atan2(d.y(), d.x()));
+    const int c = std::clamp(static_cast<int>(std::floor((az + 180.0) / 360.0 * cols[r])), 0, cols[r] - 1);
+    std::uint8_t& st = state[static_cast<std::size_t>(first[r] + c)];
+    if (st == 1) {
+      st = 2;
+      ++hit;
+    }
   }
-  const double total = rad_to_deg(rad_to_deg(s.fov_solid_angle())) / (cell_deg * cell_deg);
-  return std::min(1.0, static_cast<double>(cells.size()) / total);
+  return total > 0 ? static_cast<double>(hit) / static_cast<double>(total) : 0.0;
 }
 
 }  // namespace mavtrack

@@ -14,8 +14,28 @@ namespace mavtrack {
 
 /// Scan pattern of one sensor: the beam direction of every point. `seed` sets the prism phases
 /// at power-on, so two seeds give different, statistically equal patterns.
+///
+/// The beam deflection is a sum of rotating optical elements (Risley-prism style): element r
+/// turns at a constant rate, and each of its harmonics h adds
+///   u += au cos(h theta_r + pu),  v += av cos(h theta_r + pv)
+/// to the horizontal (u) and vertical (v) deflection. Incommensurate rates make the pattern
+/// non-repetitive. Every laser adds a fixed (u, v) offset; lasers fire round-robin.
+/// Parameters per model: docs/SIMULATOR.md.
 class ScanPattern {
  public:
+  /// One harmonic of one rotating element (angles in degrees in the tables, radians here).
+  struct Term {
+    int rotor = 0;
+    int harmonic = 1;
+    double au = 0, pu = 0, av = 0, pv = 0;
+  };
+  /// How the deflection (u, v) becomes a direction.
+  enum class Mapping {
+    az_el,       ///< u = azimuth, v = elevation (elongated patterns: Horizon)
+    deflection,  ///< (u, v) = deflection vector off the x axis (prism rosettes: Mid-40/70, Avia, Tele-15)
+    spinning,    ///< u = azimuth that turns with rotor 0 at a constant rate, v = elevation (Mid-360)
+  };
+
   ScanPattern(SensorModel model, std::uint64_t seed);
 
   const SensorSpec& spec() const { return *spec_; }
@@ -29,14 +49,36 @@ class ScanPattern {
   /// Index of the first point fired at or after `t`.
   std::int64_t first_index_at(TimeNs t) const;
 
+  /// How far (degrees) beam centres may reach beyond the data-sheet FoV edge: the real Horizon
+  /// overshoots its quoted 25.1 deg vertically, and the laser stack of the circular models
+  /// pokes slightly out of the quoted ellipse at its left and right ends.
+  double overscan_deg() const { return overscan_deg_; }
+  /// Rotation rates of the optical elements, Hz (negative: counter-rotating).
+  const std::vector<double>& rotor_hz() const { return rotor_hz_; }
+  /// Power-on phases of the optical elements, radians (set by the seed).
+  const std::vector<double>& rotor_phase() const { return phase_; }
+
  private:
+  struct FastTerm {
+    int rotor, harmonic;
+    double uc, us, vc, vs;  // amplitude * cos/sin of the phase, radians
+  };
+
   const SensorSpec* spec_;
-  std::array<double, 4> phase_{};      // prism phases (radians), from the seed
-  std::vector<Eigen::Vector2d> laser_offset_;  // per-laser (azimuth, elevation) offsets, radians
+  Mapping mapping_ = Mapping::az_el;
+  std::vector<double> rotor_hz_;
+  std::vector<double> omega_;  // rad per point
+  std::vector<double> phase_;  // radians
+  std::vector<FastTerm> terms_;
+  double u0_ = 0, v0_ = 0;                     // pattern centre, radians
+  std::vector<Eigen::Vector2d> laser_offset_;  // per-laser (u, v) offsets, radians
+  double overscan_deg_ = 0;
 };
 
 /// Fraction of the field of view covered by the points fired in [0, duration): the FoV is cut
-/// into `cell_deg` x `cell_deg` cells in (azimuth, elevation) and a cell counts once a beam
+/// into cells of `cell_deg` x `cell_deg` on the sphere (rows of `cell_deg` in elevation, each
+/// row cut into azimuth cells `cell_deg / cos(elevation)` wide, so that all cells have about the
+/// same solid angle); cells whose centre is in the FoV count, and a cell is covered once a beam
 /// centre falls into it.
 double fov_coverage(const ScanPattern& pattern, double duration_s, double cell_deg = 0.28);
 
