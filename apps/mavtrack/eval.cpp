@@ -1,6 +1,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "mavtrack/core/error.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/track_output.hpp"
 #include "options.hpp"
@@ -10,7 +11,7 @@ namespace mavtrack::cli {
 
 void add_eval(CLI::App& app) {
   struct Args {
-    std::string scenario, config, mode = "adaptive", json, out;
+    std::string scenario, config, mode = "adaptive", json, out, sensor;
     bool no_fov_control = false;
   };
   auto args = std::make_shared<Args>();
@@ -20,10 +21,16 @@ void add_eval(CLI::App& app) {
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ");
   cmd->add_option("--json", args->json, "Write the metrics to this JSON file")->required();
   cmd->add_option("--out", args->out, "Also write trajectory.tum, estimates.csv, ground_truth.tum and plots here");
+  cmd->add_option("--sensor", args->sensor, "Replace the scenario's sensor model (horizon, avia, mid40, mid70, mid360, tele15)");
   cmd->add_flag("--no-fov-control", args->no_fov_control, "Do not turn the robot to keep the MAV in view");
   cmd->callback([args] {
     const TrackerConfig cfg = make_config(args->config, args->mode);
-    const Scenario scenario = load_scenario(args->scenario);
+    Scenario scenario = load_scenario(args->scenario);
+    if (!args->sensor.empty()) {
+      const auto model = parse_sensor_model(args->sensor);
+      if (!model) throw InputError(fmt::format("--sensor '{}': unknown sensor model", args->sensor));
+      scenario.sensor.model = *model;
+    }
     Progress progress("eval", scenario.duration);
     EvalOptions opt;
     opt.keep_in_fov = !args->no_fov_control;

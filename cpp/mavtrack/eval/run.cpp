@@ -58,6 +58,8 @@ RunStats run_tracker(PointSource& source, Tracker& tracker, const TrackSink& sin
 }
 
 TrackerConfig config_for_scenario(const Scenario& scenario, TrackerConfig base) {
+  // The MAV is known (the paper's assumption): its size comes with the scenario.
+  base.target_size = scenario.target.shape.extents();
   base.sensor = scenario.sensor.model;
   base.sensor_pose = scenario.sensor.pose;
   if (scenario.sensor.range_noise) base.range_noise = scenario.sensor.range_noise;

@@ -50,8 +50,8 @@ struct EvalOptions {
   std::function<void(TimeNs)> progress;
 };
 
-/// Tracker configuration for a scenario: the scenario's sensor, mounting and ground height over
-/// `base` (the user's configuration).
+/// Tracker configuration for a scenario: the scenario's target size, sensor, mounting and ground
+/// height over `base` (the user's configuration).
 TrackerConfig config_for_scenario(const Scenario& scenario, TrackerConfig base);
 
 /// Simulates `scenario`, tracks it (initialised with the true start position, as the paper

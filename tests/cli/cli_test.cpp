@@ -1,0 +1,147 @@
+// End-to-end tests of the mavtrack command line: exit codes, error messages, output files.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string output;  // stdout and stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(MAVTRACK_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = p ? pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> lines(const fs::path& p) {
+  std::vector<std::string> out;
+  std::ifstream in(p);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("mavtrack_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    // A short Horizon flight: a Tello on a line 3 -> 6 m.
+    std::ofstream(dir_ / "short.yaml") << R"(seed: 5
+duration: 4
+sensor: {model: horizon, position: [0, 0, 0.5], rpy: [0, 5, 0]}
+scene: {ground_z: 0.0}
+target: {model: tello, reflectivity: 0.1}
+trajectory: {type: line, from: [3, 0, 1.0], to: [6, 0.5, 1.2], speed: 1.0}
+)";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(Cli, UsageErrorsExitWithOne) {
+  EXPECT_EQ(run("").code, 1);
+  EXPECT_EQ(run("no-such-command").code, 1);
+  EXPECT_EQ(run("--help").code, 0);
+}
+
+TEST_F(Cli, BadInputNamesTheFileAndExitsWithTwo) {
+  const Result r = run("eval " + (dir_ / "missing.yaml").string() + " --json " + (dir_ / "m.json").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("missing.yaml"), std::string::npos) << r.output;
+
+  std::ofstream(dir_ / "bad.yaml") << "seed: 1\nsensor: {model: nosuchlidar}\n";
+  const Result b = run("eval " + (dir_ / "bad.yaml").string() + " --json " + (dir_ / "m.json").string());
+  EXPECT_EQ(b.code, 2);
+  EXPECT_NE(b.output.find("bad.yaml"), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find("nosuchlidar"), std::string::npos) << b.output;
+
+  const Result m = run("eval " + (dir_ / "short.yaml").string() + " --mode fixed:abc --json " + (dir_ / "m.json").string());
+  EXPECT_EQ(m.code, 2);
+  EXPECT_NE(m.output.find("--mode"), std::string::npos) << m.output;
+}
+
+TEST_F(Cli, EvalWritesTheMetricsContract) {
+  const Result r = run("eval " + (dir_ / "short.yaml").string() + " --json " + (dir_ / "m.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = nlohmann::json::parse(read_file(dir_ / "m.json"));
+  for (const char* key : {"ate_rmse_m", "max_error_m", "persistence", "track_losses", "validated_fraction",
+                          "gt_duration_s", "points_processed", "processing_s"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_NEAR(j["gt_duration_s"].get<double>(), 4.0, 0.05);
+  EXPECT_EQ(j["points_processed"].get<long>(), 4 * 240000);
+  EXPECT_LT(j["ate_rmse_m"].get<double>(), 0.05);
+  EXPECT_GT(j["persistence"].get<double>(), 0.95);
+}
+
+TEST_F(Cli, SimulateThenTrackMatchesTheInMemoryEvaluation) {
+  const fs::path sim = dir_ / "sim", trk = dir_ / "trk", ev = dir_ / "ev";
+  Result r = run("simulate " + (dir_ / "short.yaml").string() + " --out " + sim.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(sim / "recording.ply"));
+  EXPECT_TRUE(fs::exists(sim / "scenario.yaml"));
+  const auto gt = lines(sim / "ground_truth.tum");
+  EXPECT_NEAR(static_cast<double>(gt.size()), 401, 1);
+
+  r = run("track " + (sim / "recording.ply").string() + " --init 3,0,1 --out " + trk.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("eval " + (dir_ / "short.yaml").string() + " --no-fov-control --json " + (dir_ / "m.json").string() +
+          " --out " + ev.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  // The recording replays the same points in other chunk sizes: the track must be identical.
+  const auto a = lines(trk / "trajectory.tum"), b = lines(ev / "trajectory.tum");
+  ASSERT_GT(a.size(), 100u);
+  EXPECT_EQ(a, b);
+  const auto csv = lines(trk / "estimates.csv");
+  ASSERT_FALSE(csv.empty());
+  EXPECT_EQ(csv[0], "t,x,y,z,vx,vy,vz,sigma,stream,points,integration_s,status,confidence");
+  const auto summary = nlohmann::json::parse(read_file(trk / "summary.json"));
+  EXPECT_EQ(summary["points_processed"].get<long>(), 4 * 240000);
+  EXPECT_EQ(summary["error"].get<std::string>(), "");
+}
+
+TEST_F(Cli, TruncatedRecordingKeepsEverythingTrackedBeforeTheError) {
+  const fs::path sim = dir_ / "sim", trk = dir_ / "trk";
+  ASSERT_EQ(run("simulate " + (dir_ / "short.yaml").string() + " --out " + sim.string()).code, 0);
+  const auto size = fs::file_size(sim / "recording.ply");
+  fs::resize_file(sim / "recording.ply", size / 2 + 7);  // cut in the middle of a point
+  const Result r = run("track " + (sim / "recording.ply").string() + " --init 3,0,1 --out " + trk.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("recording.ply"), std::string::npos) << r.output;
+  // About half of the 4 s flight was tracked and written.
+  const auto tum = lines(trk / "trajectory.tum");
+  ASSERT_GT(tum.size(), 50u);
+  double last_t = 0;
+  std::istringstream(tum.back()) >> last_t;
+  EXPECT_GT(last_t, 1.5);
+  EXPECT_LT(last_t, 2.5);
+  const auto summary = nlohmann::json::parse(read_file(trk / "summary.json"));
+  EXPECT_NE(summary["error"].get<std::string>(), "");
+}
