@@ -317,3 +317,37 @@ TEST(TrajectoryValidator, RocOfIoU) {
   EXPECT_GT(min_pos, cfg.iou_threshold);
   EXPECT_LT(max_neg, cfg.iou_threshold);
 }
+
+// Why 10 cm voxels and the 0.5-return "don't care" cut: the gap between the lowest IoU of a real
+// Tello and the highest IoU of a mistaken track, over the ROC cases, for other choices.
+// Reproduce: tracker_test --gtest_filter=TrajectoryValidator.VoxelSizeAndDropSweep
+TEST(TrajectoryValidator, VoxelSizeAndDropSweep) {
+  const auto gap = [](double voxel, double min_expected) {
+    ValidatorConfig cfg;
+    cfg.voxel_size = voxel;
+    cfg.min_expected = min_expected;
+    double min_pos = 1, max_neg = 0;
+    for (const Case& c : cases()) {
+      const double iou = run(window(c.name), cfg).iou;
+      if (c.positive)
+        min_pos = std::min(min_pos, iou);
+      else
+        max_neg = std::max(max_neg, iou);
+    }
+    std::printf("voxel %.2f m, drop below %.1f: lowest positive %.3f, highest negative %.3f\n", voxel, min_expected,
+                min_pos, max_neg);
+    return min_pos - max_neg;
+  };
+  const ValidatorConfig def;
+  double chosen = 0, keep_all = 0, fine = 0;
+  for (double voxel : {0.05, def.voxel_size, 0.15})
+    for (double drop : {0.0, def.min_expected, 1.0}) {
+      const double g = gap(voxel, drop);
+      if (voxel == def.voxel_size && drop == def.min_expected) chosen = g;
+      if (voxel == def.voxel_size && drop == 0.0) keep_all = g;
+      if (voxel == 0.05 && drop == def.min_expected) fine = g;
+    }
+  EXPECT_GT(chosen, 0.2);
+  EXPECT_GT(chosen, fine);
+  EXPECT_GE(chosen, keep_all);
+}

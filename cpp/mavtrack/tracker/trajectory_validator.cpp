@@ -110,6 +110,9 @@ ValidationResult TrajectoryValidator::validate(std::span<const StateSample> stat
       std::clamp(static_cast<int>(std::max(std::ceil(T / 0.01), std::ceil(L / (0.25 * voxel)))), 1, 4000);
   const double dt = T / n_steps;
   double heading = 0;
+  std::vector<SurfaceSample> surface;
+  Eigen::Vector3d surface_size = Eigen::Vector3d::Constant(-1.0);
+  std::vector<double> w;
   for (int k = 0; k < n_steps; ++k) {
     const double tm = (k + 0.5) * dt;
     const Eigen::Vector3d c = spline.position(tm), v = spline.velocity(tm);
@@ -120,10 +123,13 @@ ValidationResult TrajectoryValidator::validate(std::span<const StateSample> stat
     if (count <= 0) continue;
     res.expected_points += count;
     const Eigen::Vector3d grown = size + Eigen::Vector3d(d * div_h, d * div_h, d * div_v);
-    const std::vector<SurfaceSample> surface = box_surface(grown, 0.5 * voxel);
+    if ((grown - surface_size).cwiseAbs().maxCoeff() > 1e-3) {  // the footprint grows slowly with distance
+      surface = box_surface(grown, 0.5 * voxel);
+      surface_size = grown;
+    }
     const Eigen::Matrix3d R = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     double wsum = 0;
-    std::vector<double> w(surface.size(), 0.0);
+    w.assign(surface.size(), 0.0);
     for (std::size_t i = 0; i < surface.size(); ++i) {
       const Eigen::Vector3d q = c + R * surface[i].p;
       const double facing = (R * surface[i].n).dot((sensor_origin - q).normalized());
