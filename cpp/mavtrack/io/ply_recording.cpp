@@ -99,6 +99,7 @@ PlyRecordingWriter::PlyRecordingWriter(const std::filesystem::path& path, const 
       out_(path, std::ios::binary | std::ios::trunc),
       flush_points_(std::max<std::size_t>(1, flush_points)) {
   if (!out_) throw InputError(fmt::format("{}: cannot open for writing", path.string()));
+  buffer_.reserve(std::min<std::size_t>(flush_points_, 1 << 16) * kRecordSize);
   std::string h = "ply\nformat binary_little_endian 1.0\ncomment mavtrack recording\n";
   h += fmt::format("comment mavtrack time_base_ns {}\n", info.time_base_ns);
   if (info.sensor) h += fmt::format("comment mavtrack sensor {}\n", to_string(*info.sensor));
