@@ -10,6 +10,40 @@
 namespace mavtrack {
 namespace {
 
+// sin and cos of 2 pi t (t in turns, any value). The simulator asks for millions of directions
+// per second, and a polynomial on the reduced octant is several times cheaper than std::sin and
+// std::cos while accurate to ~1e-16 (the Taylor series is truncated after x^17 / 17! on
+// |x| <= pi / 4).
+struct SinCos {
+  double s, c;
+};
+SinCos sincos_turns(double t) {
+  // Nearest quarter turn n, remainder x in [-pi/4, pi/4]; branch-free (the quadrant is random
+  // from point to point, so branches would mispredict).
+  const double t4 = 4.0 * t;
+  const auto n = static_cast<std::int64_t>(t4 + (t4 >= 0 ? 0.5 : -0.5));
+  const double x = 0.5 * std::numbers::pi * (t4 - static_cast<double>(n));
+  const double x2 = x * x;
+  const double sp =
+      x * (1.0 + x2 * (-1.0 / 6 +
+                       x2 * (1.0 / 120 +
+                             x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 +
+                                                       x2 * (-1.0 / 39916800 + x2 * (1.0 / 6227020800 +
+                                                                                     x2 * (-1.0 / 1307674368000))))))));
+  const double cp =
+      1.0 +
+      x2 * (-0.5 + x2 * (1.0 / 24 +
+                         x2 * (-1.0 / 720 + x2 * (1.0 / 40320 +
+                                                  x2 * (-1.0 / 3628800 + x2 * (1.0 / 479001600 +
+                                                                               x2 * (-1.0 / 87178291200 +
+                                                                                     x2 * (1.0 / 20922789888000))))))));
+  const auto q = static_cast<int>(n & 3);
+  const bool odd = (q & 1) != 0;
+  const double s = odd ? cp : sp, c = odd ? sp : cp;
+  return {q >= 2 ? -s : s, (q == 1 || q == 2) ? -c : c};
+}
+constexpr double kTurnsPerRad = 0.5 / std::numbers::pi;
+
 // Model parameters in degrees and Hz (see docs/SIMULATOR.md for where they come from).
 struct Model {
   ScanPattern::Mapping mapping;
@@ -18,9 +52,6 @@ struct Model {
   double u0, v0;                         // centre, degrees
   std::vector<Eigen::Vector2d> lasers;   // (u, v) offsets, degrees
   double overscan_deg;
-  // Rotors that share another rotor's power-on phase (driven by one motor through gears), as
-  // (rotor, source) pairs.
-  std::vector<std::pair<int, int>> geared = {};
 };
 
 // Laser stack shared by the Horizon and the Avia: six lasers ~0.9 deg apart vertically. Offsets
@@ -55,7 +86,7 @@ Model model_for(SensorModel m) {
       // Rosette over the 70.4 deg circle; the 4.5 deg laser stack adds the extra vertical
       // extent of the quoted 77.2 deg.
       const double a = 0.5 * 35.2, k = (38.6 - 2.232) / 35.2;
-      return {M::deflection, {262.1, -163.905}, rosette(a, k), 0.0, 0.0, kSixStack, 0.3};
+      return {M::deflection, {262.1, -163.905}, rosette(a, k), 0.0, 0.0, kSixStack, 0.6};
     }
     case SensorModel::mid40: return {M::deflection, {262.1, -163.905}, rosette(9.6, 1.0), 0.0, 0.0, {{0.0, 0.0}}, 0.0};
     case SensorModel::mid70: return {M::deflection, {262.1, -163.905}, rosette(17.6, 1.0), 0.0, 0.0, {{0.0, 0.0}}, 0.0};
@@ -64,7 +95,7 @@ Model model_for(SensorModel m) {
       std::vector<Eigen::Vector2d> lasers;
       for (const Eigen::Vector2d& o : kSixStack) lasers.emplace_back(0.0, o.y() * (0.85 / 2.232));
       const double a = 0.5 * 7.25, k = (8.1 - 0.85) / 7.25;
-      return {M::deflection, {262.1, -163.905}, rosette(a, k), 0.0, 0.0, lasers, 0.1};
+      return {M::deflection, {262.1, -163.905}, rosette(a, k), 0.0, 0.0, lasers, 0.25};
     }
     case SensorModel::mid360:
       // The head spins at rotor 0's rate; two wedges sweep the elevation band non-repetitively.
@@ -86,11 +117,12 @@ ScanPattern::ScanPattern(SensorModel model, std::uint64_t seed) : spec_(&sensor_
   const Model md = model_for(model);
   mapping_ = md.mapping;
   rotor_hz_ = md.rotor_hz;
+  rotor_hz_.resize(std::min(rotor_hz_.size(), kMaxRotors));
   for (std::size_t r = 0; r < rotor_hz_.size(); ++r) {
-    omega_.push_back(2.0 * std::numbers::pi * rotor_hz_[r] / spec_->point_rate);
+    turns_per_point_.push_back(rotor_hz_[r] / spec_->point_rate);
     phase_.push_back(2.0 * std::numbers::pi * uniform01(seed, 0x5ca9ULL, r));
   }
-  for (const auto& [r, src] : md.geared) phase_[static_cast<std::size_t>(r)] = phase_[static_cast<std::size_t>(src)];
+  for (double p : phase_) phase_turns_.push_back(p / (2.0 * std::numbers::pi));
   for (const Term& t : md.terms) {
     const double pu = deg_to_rad(t.pu), pv = deg_to_rad(t.pv), au = deg_to_rad(t.au), av = deg_to_rad(t.av);
     terms_.push_back({t.rotor, t.harmonic, au * std::cos(pu), au * std::sin(pu), av * std::cos(pv), av * std::sin(pv)});
@@ -115,27 +147,41 @@ std::int64_t ScanPattern::first_index_at(TimeNs t) const {
 
 Eigen::Vector3d ScanPattern::direction(std::int64_t index) const {
   const auto x = static_cast<double>(index);
+  // One sin/cos per rotor, from the phase in turns (reduced before the multiplication by 2 pi,
+  // so long recordings keep full precision); harmonics follow by complex multiplication.
+  std::array<double, kMaxRotors> rc{}, rs{};
+  for (std::size_t r = 0; r < turns_per_point_.size(); ++r) {
+    const SinCos sc = sincos_turns(turns_per_point_[r] * x + phase_turns_[r]);
+    rc[r] = sc.c;
+    rs[r] = sc.s;
+  }
   const Eigen::Vector2d& off = laser_offset_[static_cast<std::size_t>(line(index))];
   double u = u0_ + off.x(), v = v0_ + off.y();
   for (const FastTerm& term : terms_) {
     const auto r = static_cast<std::size_t>(term.rotor);
-    // The phase is reduced before scaling by the harmonic so that long recordings keep
-    // full precision.
-    const double theta = term.harmonic * std::fmod(omega_[r] * x + phase_[r], 2.0 * std::numbers::pi);
-    const double c = std::cos(theta), s = std::sin(theta);
+    double c = rc[r], s = rs[r];
+    for (int h = 1; h < term.harmonic; ++h) {
+      const double cn = c * rc[r] - s * rs[r];
+      s = s * rc[r] + c * rs[r];
+      c = cn;
+    }
     // a cos(theta + p) = a cos p cos theta - a sin p sin theta
     u += term.uc * c - term.us * s;
     v += term.vc * c - term.vs * s;
   }
-  if (mapping_ == Mapping::spinning) u += omega_[0] * x + phase_[0];
-  if (mapping_ == Mapping::deflection) {
-    const double r = std::hypot(u, v);
-    if (r < 1e-12) return Eigen::Vector3d::UnitX();
-    const double sr = std::sin(r) / r;
-    return Eigen::Vector3d(std::cos(r), sr * u, sr * v);
+  if (mapping_ == Mapping::spinning) {
+    double turns = turns_per_point_[0] * x + phase_turns_[0];
+    u += 2.0 * std::numbers::pi * (turns - std::floor(turns));
   }
-  const double ce = std::cos(v);
-  return Eigen::Vector3d(ce * std::cos(u), ce * std::sin(u), std::sin(v));
+  if (mapping_ == Mapping::deflection) {
+    const double r = std::sqrt(u * u + v * v);
+    if (r < 1e-12) return Eigen::Vector3d::UnitX();
+    const SinCos sc = sincos_turns(r * kTurnsPerRad);
+    const double sr = sc.s / r;
+    return Eigen::Vector3d(sc.c, sr * u, sr * v);
+  }
+  const SinCos a = sincos_turns(u * kTurnsPerRad), e = sincos_turns(v * kTurnsPerRad);
+  return Eigen::Vector3d(e.c * a.c, e.c * a.s, e.s);
 }
 
 double fov_coverage(const ScanPattern& pattern, double duration_s, double cell_deg) {

@@ -67,8 +67,10 @@ class ScanPattern {
   const SensorSpec* spec_;
   Mapping mapping_ = Mapping::az_el;
   std::vector<double> rotor_hz_;
-  std::vector<double> omega_;  // rad per point
-  std::vector<double> phase_;  // radians
+  static constexpr std::size_t kMaxRotors = 4;
+  std::vector<double> turns_per_point_;  // rotor turns per point
+  std::vector<double> phase_;            // power-on phases, radians
+  std::vector<double> phase_turns_;      // the same in turns
   std::vector<FastTerm> terms_;
   double u0_ = 0, v0_ = 0;                     // pattern centre, radians
   std::vector<Eigen::Vector2d> laser_offset_;  // per-laser (u, v) offsets, radians
