@@ -19,7 +19,11 @@ constexpr double kMinExpected = 2.0;
 
 DensityModel::DensityModel(const SensorSpec& sensor, const Eigen::Vector3d& target_size, double reflectivity,
                            double fill)
-    : sensor_(&sensor), size_(target_size), reflectivity_(reflectivity), fill_(fill) {}
+    : sensor_(&sensor),
+      size_(target_size),
+      reflectivity_(reflectivity),
+      fill_(fill),
+      fov_solid_angle_(sensor.fov_solid_angle()) {}
 
 double DensityModel::effective_area(double distance) const {
   // Seen from the side at an unknown yaw the box is (2/pi)(sx + sy) wide on average and sz tall.
@@ -47,8 +51,7 @@ double DensityModel::expected_points(double distance, double integration_s, doub
   // number of beams per unit time (the scan pattern is dense compared with the target's motion).
   if (distance < sensor_->min_range || integration_s <= 0) return 0.0;
   const double solid_angle = effective_area(distance) / (distance * distance);
-  return gain_ * sensor_->point_rate * integration_s * solid_angle / sensor_->fov_solid_angle() *
-         detection_probability(distance);
+  return gain_ * sensor_->point_rate * integration_s * solid_angle / fov_solid_angle_ * detection_probability(distance);
 }
 
 double DensityModel::integration_for(double min_points, double distance, double speed, double min_s,

@@ -41,6 +41,7 @@ class DensityModel {
   Eigen::Vector3d size_;
   double reflectivity_;
   double fill_;
+  double fov_solid_angle_;  // cached: the model is evaluated per frame and per validated sample
   double gain_ = 1.0;
   double gain_weight_ = 0.0;
 };

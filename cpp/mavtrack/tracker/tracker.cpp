@@ -37,6 +37,8 @@ Tracker::Tracker(TrackerConfig config)
       validator_(config_.validator, density_),
       fov_(config_.fov, *spec_, config_.sensor_pose) {
   buffer_.reserve(1 << 16);
+  mount_R_ = config_.sensor_pose.to_world(0.0).linear();
+  cached_R_ = mount_R_;
   history_.reserve(1024);
 }
 
@@ -219,15 +221,20 @@ void Tracker::insert_slice(std::span<const Point> pts) {
   const TimeNs tm = t0 + (t1 - t0) / 2;
   const double yaw0 = robot_yaw(t0), yaw1 = robot_yaw(t1), yaw_m = robot_yaw(tm);
   const bool turning = std::abs(yaw1 - yaw0) > 1e-6;
-  const Eigen::Isometry3d T = config_.sensor_pose.to_world(yaw_m);
+  if (yaw_m != cached_yaw_) {
+    // Robot yaw turns about the world z axis through the sensor: R = Rz(robot_yaw) R_mount.
+    cached_R_ = Eigen::AngleAxisd(yaw_m, Eigen::Vector3d::UnitZ()).toRotationMatrix() * mount_R_;
+    cached_yaw_ = yaw_m;
+  }
+  const Eigen::Matrix3d& Rw = cached_R_;
   const Eigen::Vector3d origin = config_.sensor_pose.position;
   const Eigen::Vector3d cw = ref_p_ + ref_v_ * ns_to_s(tm - ref_t_);
   // The region-of-interest test runs in the sensor frame: one subtraction and a squared norm
   // per point; only points inside are transformed to the world.
-  const Eigen::Vector3f cs = (T.linear().transpose() * (cw - origin)).cast<float>();
+  const Eigen::Vector3f cs = (Rw.transpose() * (cw - origin)).cast<float>();
   const double r = roi_radius_ + ref_v_.norm() * ns_to_s(t1 - t0) + std::abs(yaw1 - yaw0) * cs.norm();
   const float r2 = static_cast<float>(r * r);
-  const Eigen::Matrix3f Rm = T.linear().cast<float>();
+  const Eigen::Matrix3f Rm = Rw.cast<float>();
   const Eigen::Vector3f of = origin.cast<float>();
   const std::optional<double> ground = ground_height();
   const bool sample_ground = !config_.ground_z.has_value();
@@ -241,7 +248,9 @@ void Tracker::insert_slice(std::span<const Point> pts) {
     if (pt.is_no_return()) continue;
     Eigen::Vector3f pw;
     if (turning) {
-      pw = (config_.sensor_pose.to_world(robot_yaw(pt.t)).linear() * pt.xyz.cast<double>()).cast<float>() + of;
+      const Eigen::Matrix3d R =
+          Eigen::AngleAxisd(robot_yaw(pt.t), Eigen::Vector3d::UnitZ()).toRotationMatrix() * mount_R_;
+      pw = (R * pt.xyz.cast<double>()).cast<float>() + of;
     } else {
       pw = Rm * pt.xyz + of;
     }

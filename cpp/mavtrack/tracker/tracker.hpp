@@ -107,6 +107,9 @@ class Tracker {
   Eigen::Vector3d ref_p_ = Eigen::Vector3d::Zero(), ref_v_ = Eigen::Vector3d::Zero();
   TimeNs ref_t_ = 0;
   double roi_radius_ = 1.0;
+  Eigen::Matrix3d mount_R_ = Eigen::Matrix3d::Identity();   // sensor-to-world at robot yaw 0
+  Eigen::Matrix3d cached_R_ = Eigen::Matrix3d::Identity();  // ... at cached_yaw_
+  double cached_yaw_ = 0.0;
   double annulus_inner_ = 0.15;
   double ground_margin_ = 0.01;
 
