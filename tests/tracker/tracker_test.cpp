@@ -35,19 +35,26 @@ struct FlightRun {
   std::optional<double> ground;
 };
 
-FlightRun fly(const Scenario& sc, const TrackerConfig& cfg) {
+// The simulated recording, kept in memory so that several configurations see the same points.
+std::vector<PointChunk> record(const Scenario& sc) {
   Simulator sim(sc);
+  std::vector<PointChunk> chunks;
+  PointChunk chunk;
+  while (sim.next(chunk)) chunks.push_back(chunk);
+  return chunks;
+}
+
+FlightRun fly(const Scenario& sc, const TrackerConfig& cfg, const std::vector<PointChunk>& chunks) {
   Tracker tracker(cfg);
   const Trajectory& gt = sc.target.trajectory;
   tracker.initialize(0, gt.position(0.0), gt.velocity(0.0));
   FlightRun r;
-  PointChunk chunk;
   auto drain = [&] {
     for (const Estimate& e : tracker.take_estimates()) r.estimates.push_back(e);
     for (const auto& d : tracker.take_decisions()) r.decisions.push_back(d);
     for (const auto& v : tracker.take_validations()) r.validations.push_back(v);
   };
-  while (sim.next(chunk)) {
+  for (const PointChunk& chunk : chunks) {
     tracker.process(chunk.points);
     drain();
   }
@@ -60,9 +67,17 @@ FlightRun fly(const Scenario& sc, const TrackerConfig& cfg) {
   return r;
 }
 
+FlightRun fly(const Scenario& sc, const TrackerConfig& cfg) { return fly(sc, cfg, record(sc)); }
+
+int valid_count(const FlightRun& r) {
+  int n = 0;
+  for (const ValidationResult& v : r.validations) n += v.valid;
+  return n;
+}
+
 void report(const char* name, const FlightRun& r) {
-  std::printf("%-22s ATE RMSE %.4f m  max %.3f m  persistence %.4f  estimates %d  validations %zu\n", name,
-              r.metrics.ate_rmse_m, r.metrics.max_error_m, r.metrics.persistence, r.metrics.estimates,
+  std::printf("%-22s ATE RMSE %.4f m  max %.3f m  persistence %.4f  estimates %d  validations %d/%zu valid\n", name,
+              r.metrics.ate_rmse_m, r.metrics.max_error_m, r.metrics.persistence, r.metrics.estimates, valid_count(r),
               r.validations.size());
 }
 
@@ -90,7 +105,11 @@ TEST(Tracker, CircleAtFiveMetres) {
   report("circle r1.5 @5 m", r);
   EXPECT_LE(r.metrics.ate_rmse_m, 0.05);
   EXPECT_GE(r.metrics.persistence, 0.99);
-  EXPECT_FALSE(r.validations.empty());
+  ASSERT_FALSE(r.validations.empty());
+  // A real Tello flight validates, and the verdicts raise the track confidence above the
+  // unvalidated 0.5.
+  EXPECT_EQ(valid_count(r), static_cast<int>(r.validations.size()));
+  EXPECT_GT(r.estimates.back().confidence, 0.9);
 }
 
 TEST(Tracker, Hover) {
@@ -104,19 +123,44 @@ TEST(Tracker, Hover) {
 
 TEST(Tracker, FixedOneHertzIsWorseThanAdaptiveOnAFastCircle) {
   const Scenario sc = make_scenario(make_circle({5, 0, 0}, 1.5, 3.0, 1.0));
-  const FlightRun adaptive = fly(sc, TrackerConfig{});
+  const auto chunks = record(sc);
+  const FlightRun adaptive = fly(sc, TrackerConfig{}, chunks);
   TrackerConfig fixed;
   fixed.mode = TrackerMode::fixed;
   fixed.fixed_hz = 1.0;
   // One frame per second lets the prediction's sigma grow far beyond the adaptive default loss
   // bound; the baseline is scored on its positions, not declared lost by that rule.
   fixed.lost_pos_sigma = 10.0;
-  const FlightRun baseline = fly(sc, fixed);
+  const FlightRun baseline = fly(sc, fixed, chunks);
   report("fast circle adaptive", adaptive);
   report("fast circle fixed:1", baseline);
   EXPECT_LE(adaptive.metrics.ate_rmse_m, 0.05);
   EXPECT_GT(baseline.metrics.ate_rmse_m, 2.0 * adaptive.metrics.ate_rmse_m);
   EXPECT_LT(baseline.metrics.persistence, adaptive.metrics.persistence);
+}
+
+// The two corrections beyond the paper, each switched off on the flight it matters for.
+TEST(Tracker, VisibleSurfaceAndMotionCompensationSwitches) {
+  const Scenario hover_sc = make_scenario(hover({3, 0.2, 0.1}, 2.0));
+  const auto hover_chunks = record(hover_sc);
+  TrackerConfig no_bias;
+  no_bias.surface_bias_correction = false;
+  const FlightRun with_bias = fly(hover_sc, TrackerConfig{}, hover_chunks);
+  const FlightRun without_bias = fly(hover_sc, no_bias, hover_chunks);
+  report("hover 3 m bias on", with_bias);
+  report("hover 3 m bias off", without_bias);
+  // The near side is ~3-5 cm in front of the centre: the correction must remove most of it.
+  EXPECT_LT(with_bias.metrics.ate_rmse_m, 0.8 * without_bias.metrics.ate_rmse_m);
+
+  const Scenario fast = make_scenario(make_circle({5, 0, 0}, 1.5, 3.0, 1.0));
+  const auto fast_chunks = record(fast);
+  TrackerConfig no_comp;
+  no_comp.motion_compensation = false;
+  const FlightRun comp = fly(fast, TrackerConfig{}, fast_chunks);
+  const FlightRun raw = fly(fast, no_comp, fast_chunks);
+  report("fast circle comp on", comp);
+  report("fast circle comp off", raw);
+  EXPECT_LE(comp.metrics.ate_rmse_m, 1.05 * raw.metrics.ate_rmse_m);
 }
 
 TEST(Tracker, TakeOffFromTheGround) {
