@@ -192,6 +192,36 @@ TEST(Tracker, TakeOffFromTheGround) {
     }
 }
 
+// The robot turns at 0.3 rad/s while the MAV hovers: with the odometry the points are
+// transformed with the yaw at their own time and the track holds; without it, it does not.
+TEST(Tracker, RobotYawFromOdometry) {
+  const Scenario sc = make_scenario(hover({5, 0.5, 0.2}, 2.0));
+  for (bool odometry : {true, false}) {
+    Simulator sim(sc);
+    sim.command_yaw_rate(0.3);
+    Tracker tracker(TrackerConfig{});
+    tracker.initialize(0, sc.target.trajectory.position(0.0));
+    std::vector<TrackSample> track;
+    PointChunk chunk;
+    while (sim.next(chunk)) {
+      // Odometry comes a little ahead of the points (a 100 Hz robot state stream).
+      if (odometry) tracker.add_odometry(chunk.end() + 10'000'000, sim.robot_yaw(chunk.end() + 10'000'000));
+      tracker.process(chunk.points);
+      for (const Estimate& e : tracker.take_estimates())
+        track.push_back({e.t, e.p, e.v, e.status == TrackStatus::lost});
+    }
+    const Metrics m = score_track(track, sc.target.trajectory, 0.0, sc.duration);
+    std::printf("turning robot, odometry %s: ATE RMSE %.4f m persistence %.4f\n", odometry ? "on " : "off",
+                m.ate_rmse_m, m.persistence);
+    if (odometry) {
+      EXPECT_LE(m.ate_rmse_m, 0.05);
+      EXPECT_GE(m.persistence, 0.99);
+    } else {
+      EXPECT_LT(m.persistence, 0.5);
+    }
+  }
+}
+
 TEST(Tracker, SkipsNoReturnsAndNonFinitePoints) {
   TrackerConfig cfg;
   Tracker tracker(cfg);
