@@ -112,13 +112,27 @@ TEST(Tracker, CircleAtFiveMetres) {
   EXPECT_GT(r.estimates.back().confidence, 0.9);
 }
 
-TEST(Tracker, Hover) {
-  const Scenario sc = make_scenario(hover({6, -0.5, 0.3}, 2.0));
-  const FlightRun r = fly(sc, TrackerConfig{});
-  report("hover @6 m", r);
-  EXPECT_LE(r.metrics.ate_rmse_m, 0.03);
-  EXPECT_GE(r.metrics.persistence, 0.99);
-  for (const Estimate& e : r.estimates) EXPECT_NE(e.status, TrackStatus::lost);
+TEST(Tracker, HoverAtThreeRanges) {
+  for (double d : {3.0, 6.0, 10.0}) {
+    const Eigen::Vector3d p(d, -0.1 * d, 0.3);
+    const Scenario sc = make_scenario(hover(p, 2.0));
+    const FlightRun r = fly(sc, TrackerConfig{});
+    // Mean error along the line of sight: the residual of the visible-surface correction.
+    const Eigen::Vector3d los = p.normalized();
+    double along = 0;
+    int n = 0;
+    for (const Estimate& e : r.estimates)
+      if (e.status != TrackStatus::lost && e.t > 0) {
+        along += (e.p - p).dot(los);
+        ++n;
+      }
+    ASSERT_GT(n, 0);
+    std::printf("hover %4.1f m: mean line-of-sight error %+.4f m\n", d, along / n);
+    report(d < 4 ? "hover @3 m" : d < 8 ? "hover @6 m" : "hover @10 m", r);
+    EXPECT_LE(r.metrics.ate_rmse_m, d < 8 ? 0.03 : 0.08) << d;
+    EXPECT_GE(r.metrics.persistence, 0.99) << d;
+    for (const Estimate& e : r.estimates) EXPECT_NE(e.status, TrackStatus::lost) << d;
+  }
 }
 
 TEST(Tracker, FixedOneHertzIsWorseThanAdaptiveOnAFastCircle) {
