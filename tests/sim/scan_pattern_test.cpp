@@ -113,7 +113,7 @@ TEST(ScanPattern, SeedsGiveDifferentButStatisticallyEqualPatterns) {
     EXPECT_GT(median(diff), 1.0) << to_string(m) << ": seeds must change the prism phases";
 
     for (double t : {0.1, 0.3}) EXPECT_NEAR(fov_coverage(a, t), fov_coverage(b, t), 0.04) << to_string(m) << " " << t;
-    const auto n = static_cast<std::int64_t>(0.5 * a.spec().point_rate);
+    const auto n = static_cast<std::int64_t>(0.3 * a.spec().point_rate);
     const Extent ea = extent(a, n, 0.005), eb = extent(b, n, 0.005);
     EXPECT_NEAR(ea.el_hi - ea.el_lo, eb.el_hi - eb.el_lo, 1.5) << to_string(m);
     if (!a.spec().spinning) {

@@ -204,12 +204,19 @@ double fov_coverage(const ScanPattern& pattern, double duration_s, double cell_d
   // 0: outside the FoV, 1: inside and not yet hit, 2: hit.
   std::vector<std::uint8_t> state(static_cast<std::size_t>(first[rows]), 0);
   std::int64_t total = 0;
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols[r]; ++c)
+  // Non-spinning FoVs lie within +-fov_h / 2 of azimuth (circles and ellipses too, to well
+  // under the margin), so only those columns need the in_fov test.
+  const double az_half = s.spinning ? 180.0 : 0.5 * s.fov_h_deg + 1.0;
+  for (int r = 0; r < rows; ++r) {
+    const double width = 360.0 / cols[r];
+    const int c_lo = std::max(0, static_cast<int>(std::floor((180.0 - az_half) / width)));
+    const int c_hi = std::min(cols[r], static_cast<int>(std::ceil((180.0 + az_half) / width)));
+    for (int c = c_lo; c < c_hi; ++c)
       if (s.in_fov(cell_dir(r, c))) {
         state[static_cast<std::size_t>(first[r] + c)] = 1;
         ++total;
       }
+  }
   std::int64_t hit = 0;
   const auto n = static_cast<std::int64_t>(std::llround(duration_s * s.point_rate));
   for (std::int64_t i = 0; i < n; ++i) {
