@@ -236,6 +236,32 @@ TEST(Tracker, RobotYawFromOdometry) {
   }
 }
 
+// The MAV disappears for 1.5 s (an occlusion) while flying at 1.5 m/s: the track coasts, is
+// declared lost, and is reacquired along the continued prediction once the MAV reappears.
+TEST(Tracker, LostAndReacquiredAfterAnOcclusion) {
+  const Scenario sc = make_scenario(make_line({3, -1.5, 0}, {4, 3, 0}, 1.5, 0.0));
+  auto chunks = record(sc);
+  const TimeNs from = s_to_ns(1.0), to = s_to_ns(2.5);
+  for (PointChunk& c : chunks)
+    for (Point& p : c.points)
+      if (p.t >= from && p.t < to) p.xyz.setZero();
+  const FlightRun r = fly(sc, TrackerConfig{}, chunks);
+  bool coasted = false, lost = false;
+  for (const Estimate& e : r.estimates) {
+    coasted = coasted || e.status == TrackStatus::coasting;
+    lost = lost || e.status == TrackStatus::lost;
+  }
+  EXPECT_TRUE(coasted);
+  EXPECT_TRUE(lost);
+  std::vector<TrackSample> after;
+  for (const Estimate& e : r.estimates) after.push_back({e.t, e.p, e.v, e.status == TrackStatus::lost});
+  const Metrics m = score_track(after, sc.target.trajectory, 2.8, sc.duration);
+  std::printf("after the occlusion: ATE RMSE %.4f m persistence %.4f\n", m.ate_rmse_m, m.persistence);
+  EXPECT_GE(m.persistence, 0.95);
+  EXPECT_LE(m.ate_rmse_m, 0.05);
+  EXPECT_EQ(r.estimates.back().status, TrackStatus::tracking);
+}
+
 TEST(Tracker, SkipsNoReturnsAndNonFinitePoints) {
   TrackerConfig cfg;
   Tracker tracker(cfg);

@@ -50,6 +50,7 @@ std::optional<double> Tracker::ground_height() const {
 void Tracker::initialize(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::Vector3d& v) {
   kf_.initialize(t, p_world, v, config_.initial_pos_sigma, config_.initial_vel_sigma);
   status_ = TrackStatus::tracking;
+  stale_ = false;
   last_measurement_t_ = t;
   track_confidence_ = 0.5;
   buffer_.clear();
@@ -127,7 +128,7 @@ void Tracker::refresh_reference(TimeNs t) {
   const KalmanState pred = kf_.predict(t);
   ref_t_ = t;
   ref_p_ = pred.p();
-  ref_v_ = status_ == TrackStatus::lost ? Eigen::Vector3d::Zero() : pred.v();
+  ref_v_ = pred.v();
   double longest = 0;
   for (const Stream& s : streams_) longest = std::max(longest, s.integration_s);
   // The union of the streams' regions: the widest gate plus the validator's corridor.
@@ -151,7 +152,7 @@ void Tracker::refresh_reference(TimeNs t) {
 void Tracker::plan_next(Stream& s) {
   const KalmanState pred = kf_.predict(s.t_end);
   const double distance = (pred.p() - config_.sensor_pose.position).norm();
-  const double speed = status_ == TrackStatus::lost ? 0.0 : pred.v().norm();
+  const double speed = pred.v().norm();
   IntegrationDecision d;
   if (config_.mode == TrackerMode::fixed) {
     d.stream = s.id;
@@ -301,10 +302,11 @@ void Tracker::update_status(TimeNs t) {
     next = TrackStatus::lost;
   else if (since > coast)
     next = TrackStatus::coasting;
-  if (next == TrackStatus::lost && status_ != TrackStatus::lost) {
-    // The velocity of a lost track is meaningless: search around the last predicted position.
+  if (next == TrackStatus::lost && status_ != TrackStatus::lost) fov_.reset();
+  if (next == TrackStatus::lost && !stale_ && since > 2.0 * lost) {
+    // Lost for long: the velocity no longer predicts anything; search around the last position.
     kf_.initialize(t, pred.p(), Eigen::Vector3d::Zero(), config_.lost_pos_sigma, config_.initial_vel_sigma);
-    fov_.reset();
+    stale_ = true;
   }
   status_ = next;
 }
@@ -320,7 +322,7 @@ void Tracker::run_frame(Stream& s) {
 
   ExtractionInput in;
   in.p_pred = pred.p();
-  in.v = status_ == TrackStatus::lost ? Eigen::Vector3d::Zero() : pred.v();
+  in.v = pred.v();
   in.t_ref = t_ref;
   in.gate_radius = gate_radius(pred, s.integration_s);
   in.sensor_origin = origin;
@@ -350,7 +352,8 @@ void Tracker::run_frame(Stream& s) {
     for (int k = 0; k < 3; ++k) S(k, k) = std::max(S(k, k), shape_var[k]);
     m.R = (S + sp * sp * Eigen::Matrix3d::Identity()) / n +
           config_.measurement_floor * config_.measurement_floor * Eigen::Matrix3d::Identity();
-    if (status_ == TrackStatus::lost) {
+    if (stale_) {
+      stale_ = false;
       kf_.initialize(m.t, m.z, Eigen::Vector3d::Zero(), std::sqrt(m.R.trace()), config_.initial_vel_sigma);
       status_ = TrackStatus::tracking;
       used = ex.points;

@@ -117,6 +117,7 @@ class Tracker {
   std::vector<StateSample> history_;  // fused states for the LF validator
   TimeNs last_measurement_t_ = 0;
   TrackStatus status_ = TrackStatus::lost;
+  bool stale_ = false;  // lost for so long that the filter was restarted without velocity
   double track_confidence_ = 0.5;
   double yaw_rate_ = 0;
 
