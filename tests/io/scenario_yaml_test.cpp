@@ -188,6 +188,8 @@ TEST(ScenarioYaml, RejectsImpossibleValues) {
   EXPECT_THAT(error_of(edit("start_time: 3", "start_time: -3")), HasSubstr("trajectory.start_time"));
   EXPECT_THAT(error_of(edit("height: 1.7", "height: -1.7")), HasSubstr("distractors[0].height"));
   EXPECT_THAT(error_of(edit("speed: 1.2", "speed: -1.2")), HasSubstr("distractors[0].trajectory.speed"));
+  EXPECT_THAT(error_of(edit("ground_z: -0.1", "ground_z: 0.6")),
+              AllOf(HasSubstr("sensor.position"), HasSubstr("above the ground")));
 }
 
 TEST(ScenarioYaml, RejectsUnknownModelsAndTypes) {

@@ -1,13 +1,13 @@
 # Replay of the real motion-capture flight HolybroStdn01 (Holybro X500-class drone) seen by a Livox Avia at the
-# dataset's lidar position (world origin). Yaw and pitch keep the whole flight inside the FoV
+# dataset's lidar position (world origin), 0.4 m up (a lidar on a ground robot). Yaw and pitch keep the whole flight inside the FoV
 # (largest minimum angular margin over the flight); the ground lies half the body height
 # (0.3 m) below the resting height of the mocap position.
 description: Real flight HolybroStdn01 replayed for a Livox Avia at the origin
 seed: 1
 sensor:
   model: avia
-  position: [0, 0, 0]
-  rpy: [0, 17, 47]
+  position: [0, 0, 0.4]
+  rpy: [0, 10, 22]
 scene:
   ground_z: 0.05
 target:

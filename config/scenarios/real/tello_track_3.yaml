@@ -1,13 +1,13 @@
 # Replay of the real motion-capture flight tello_track_3 (DJI Tello) seen by a Livox Avia at the
-# dataset's lidar position (world origin). Yaw and pitch keep the whole flight inside the FoV
+# dataset's lidar position (world origin), 0.4 m up (a lidar on a ground robot). Yaw and pitch keep the whole flight inside the FoV
 # (largest minimum angular margin over the flight); the ground lies half the body height
 # (0.041 m) below the resting height of the mocap position.
 description: Real flight tello_track_3 replayed for a Livox Avia at the origin
 seed: 1
 sensor:
   model: avia
-  position: [0, 0, 0]
-  rpy: [0, 13, 57]
+  position: [0, 0, 0.4]
+  rpy: [0, 4, 52]
 scene:
   ground_z: -0.042
 target:

@@ -136,7 +136,14 @@ class Parser {
     if (const auto n = get(root, "description", "", false); n.IsDefined()) string(n, "description");
     if (const auto n = get(root, "seed", "", false); n.IsDefined()) sc.seed = unsigned_integer(n, "seed");
     sc.sensor = sensor(get(root, "sensor", "", true), "sensor");
-    if (const auto n = get(root, "scene", "", false); n.IsDefined()) sc.scene = scene(n, "scene");
+    if (const auto n = get(root, "scene", "", false); n.IsDefined()) {
+      sc.scene = scene(n, "scene");
+      // The ground plane is opaque from both sides: a sensor under it would see nothing.
+      if (sc.scene.ground_z && sc.sensor.pose.position.z() <= *sc.scene.ground_z)
+        fail(get(root, "sensor", "", true), "sensor.position",
+             fmt::format("the sensor (z = {}) must be above the ground (scene.ground_z = {})",
+                         sc.sensor.pose.position.z(), *sc.scene.ground_z));
+    }
     sc.target = object(get(root, "target", "", true), "target", {"tello", "box"}, nullptr);
     sc.target.trajectory = trajectory(get(root, "trajectory", "", true), "trajectory");
     if (const auto n = get(root, "distractors", "", false); n.IsDefined()) {
