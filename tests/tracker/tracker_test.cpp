@@ -262,6 +262,19 @@ TEST(Tracker, LostAndReacquiredAfterAnOcclusion) {
   EXPECT_EQ(r.estimates.back().status, TrackStatus::tracking);
 }
 
+// Sharp reversals far above the ground: the MAV's own points, trailing a lagging prediction,
+// must never be taken for the ground (which would then remove the MAV).
+TEST(Tracker, ReversalsAboveTheGroundKeepTheGroundBelow) {
+  const Scenario sc = make_scenario(make_waypoints({{4, -1, 0.8}, {4, 1, 0.8}, {4, -1, 0.8}, {4, 1, 0.8}}, {2.5}, 4.0));
+  const FlightRun r = fly(sc, TrackerConfig{});
+  report("reversals at 4 m", r);
+  if (r.ground) {
+    EXPECT_LT(*r.ground, 0.0);
+  }
+  EXPECT_LE(r.metrics.ate_rmse_m, 0.05);
+  EXPECT_GE(r.metrics.persistence, 0.99);
+}
+
 TEST(Tracker, SkipsNoReturnsAndNonFinitePoints) {
   TrackerConfig cfg;
   Tracker tracker(cfg);

@@ -135,7 +135,9 @@ void Tracker::refresh_reference(TimeNs t) {
   roi_radius_ = gate_radius(pred, longest) + config_.validator.corridor_margin;
   const double half_diag = 0.5 * config_.target_size.norm();
   const double d = (ref_p_ - config_.sensor_pose.position).norm();
-  annulus_inner_ = half_diag + 3.0 * point_sigma(d) + 0.05;
+  // The annulus must exclude the MAV even when the prediction is off by a few sigma.
+  const double sp = std::sqrt(pred.P.topLeftCorner<3, 3>().trace());
+  annulus_inner_ = half_diag + 3.0 * (point_sigma(d) + sp) + 0.05;
   // Height noise of ground points near the MAV: range noise projects with the sine of the ray's
   // elevation, angular noise with its cosine (grazing rays see the ground with little z noise).
   if (auto g = ground_height()) {
@@ -240,7 +242,14 @@ void Tracker::insert_slice(std::span<const Point> pts) {
   const std::optional<double> ground = ground_height();
   const bool sample_ground = !config_.ground_z.has_value();
   const double in2 = annulus_inner_ * annulus_inner_;
-  const double ground_cut = ground ? *ground + ground_margin_ : -std::numeric_limits<double>::infinity();
+  // Ground samples must lie below the MAV's bottom (plus the point noise, so that the ground
+  // under a MAV sitting on it still counts); a ground estimate above that bottom is not the
+  // ground under the MAV and is not applied.
+  const double half_h = 0.5 * config_.target_size.z();
+  const double sample_top = cw.z() - half_h + 0.5 * ground_margin_;
+  const double ground_cut = ground && *ground < cw.z() - half_h + ground_margin_
+                                ? *ground + ground_margin_
+                                : -std::numeric_limits<double>::infinity();
   any_point_ = true;
   for (const Point& pt : pts) {
     if (pt.t < last_point_t_) continue;  // out of order: the windows before it are closed
@@ -256,8 +265,7 @@ void Tracker::insert_slice(std::span<const Point> pts) {
       pw = Rm * pt.xyz + of;
     }
     const double dx = pw.x() - cw.x(), dy = pw.y() - cw.y();
-    if (sample_ground && dx * dx + dy * dy >= in2 && pw.z() < cw.z() + 0.5 * config_.target_size.z())
-      ground_.add(pt.t, pw.z());
+    if (sample_ground && dx * dx + dy * dy >= in2 && pw.z() < sample_top) ground_.add(pt.t, pw.z());
     if (pw.z() < ground_cut) continue;
     buffer_.push_back({pw, pt.t});
   }
