@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cmath>
 #include <numbers>
+#include <string>
+#include <utility>
 
 #include "mavtrack/io/scenario_yaml.hpp"
 
@@ -18,6 +21,19 @@ double fraction_in_fov(const Scenario& sc) {
   int in = 0, n = 0;
   for (double t = 0; t <= sc.duration; t += 0.1, ++n)
     in += spec.in_fov((world_to_sensor * sc.target.trajectory.position(t)).normalized());
+  return static_cast<double>(in) / n;
+}
+
+/// Same, for a robot that turns to face the target (keep-in-FoV control): only the elevation
+/// relative to the sensor's pitch has to fit the vertical field of view.
+double fraction_in_vertical_fov(const Scenario& sc) {
+  const SensorSpec& spec = sensor_spec(sc.sensor.model);
+  int in = 0, n = 0;
+  for (double t = 0; t <= sc.duration; t += 0.1, ++n) {
+    const Eigen::Vector3d d = sc.target.trajectory.position(t) - sc.sensor.pose.position;
+    const double el = std::atan2(d.z(), d.head<2>().norm()) - sc.sensor.pose.pitch;
+    in += el >= deg_to_rad(spec.fov_v_min_deg) && el <= deg_to_rad(spec.fov_v_min_deg + spec.fov_v_deg);
+  }
   return static_cast<double>(in) / n;
 }
 
@@ -69,16 +85,25 @@ TEST(ScenarioFiles, RealFlightReplaysLoad) {
     ++count;
     SCOPED_TRACE(e.path().filename().string());
     const Scenario sc = load_scenario(e.path());
-    EXPECT_TRUE(fs::exists(shared / (e.path().stem().string() + ".csv")));
+    // <flight>.yaml: Avia; horizon_<flight>.yaml and mid360_<flight>.yaml: the other sensors.
+    std::string flight = e.path().stem().string();
+    SensorModel model = SensorModel::avia;
+    for (const auto& [prefix, m] : {std::pair{"horizon_", SensorModel::horizon}, {"mid360_", SensorModel::mid360}}) {
+      if (flight.rfind(prefix, 0) == 0) {
+        flight = flight.substr(std::string(prefix).size());
+        model = m;
+      }
+    }
+    EXPECT_TRUE(fs::exists(shared / (flight + ".csv")));
     EXPECT_GT(sc.duration, 20.0);
-    EXPECT_EQ(sc.sensor.model, SensorModel::avia);
-    EXPECT_GE(fraction_in_fov(sc), 0.999);
+    EXPECT_EQ(sc.sensor.model, model);
+    EXPECT_GE(model == SensorModel::horizon ? fraction_in_vertical_fov(sc) : fraction_in_fov(sc), 0.999);
     // Resting on the ground at the start: the body's bottom touches the ground plane.
     ASSERT_TRUE(sc.scene.ground_z);
     const double bottom = sc.target.trajectory.position(0).z() - 0.5 * sc.target.shape.extents().z();
-    if (e.path().stem() != "HolybroStdn01") {
+    if (flight != "HolybroStdn01") {
       EXPECT_NEAR(bottom, *sc.scene.ground_z, 0.03);
     }
   }
-  EXPECT_EQ(count, 8);
+  EXPECT_EQ(count, 24);
 }

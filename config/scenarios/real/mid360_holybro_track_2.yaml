@@ -1,0 +1,17 @@
+# Replay of the real motion-capture flight holybro_track_2 seen by a level Livox Mid-360 0.4 m up inside the
+# flight area, placed so that the MAV flies around it and stays within the -7..52 deg vertical FoV.
+description: Real flight holybro_track_2 replayed for a Livox Mid-360 inside the flight area
+seed: 1
+sensor:
+  model: mid360
+  position: [0, 8, 0.4]
+  rpy: [0, 0, 0]
+scene:
+  ground_z: 0.05
+target:
+  model: box
+  size: [0.5, 0.5, 0.3]
+  reflectivity: 0.3
+trajectory:
+  type: csv
+  file: ../../../../shared/data/trajectories/holybro_track_2.csv
