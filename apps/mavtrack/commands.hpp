@@ -12,5 +12,6 @@ void add_simulate(CLI::App& app);
 void add_track(CLI::App& app);
 void add_eval(CLI::App& app);
 void add_demo(CLI::App& app);
+void add_experiment(CLI::App& app);
 
 }  // namespace mavtrack::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   mavtrack::cli::add_simulate(app);
   mavtrack::cli::add_track(app);
   mavtrack::cli::add_eval(app);
+  mavtrack::cli::add_experiment(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -3,6 +3,7 @@
 // parallel.
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -26,6 +27,13 @@ inline double uniform01(std::uint64_t seed, std::uint64_t index, std::uint64_t k
 inline double normal01(std::uint64_t seed, std::uint64_t index, std::uint64_t k) {
   const double u1 = 1.0 - uniform01(seed, index, 2 * k), u2 = uniform01(seed, index, 2 * k + 1);
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+/// Two independent standard normals (both outputs of one Box-Muller draw `k`).
+inline Eigen::Vector2d normal_pair(std::uint64_t seed, std::uint64_t index, std::uint64_t k) {
+  const double u1 = 1.0 - uniform01(seed, index, 2 * k), u2 = uniform01(seed, index, 2 * k + 1);
+  const double r = std::sqrt(-2.0 * std::log(u1)), a = 2.0 * std::numbers::pi * u2;
+  return {r * std::cos(a), r * std::sin(a)};
 }
 
 }  // namespace mavtrack

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "mavtrack/core/point.hpp"
@@ -45,6 +46,21 @@ class Simulator : public PointSource {
   Point simulate_point(std::int64_t index) const;
 
  private:
+  struct PreparedBox {
+    Eigen::Vector3d center, half;
+    double c, s, reflectivity;
+  };
+  struct ObjectState {
+    const MovingObject* object = nullptr;
+    double t0 = 0;
+    Eigen::Vector3d p0, v;
+    Eigen::Matrix3d world_to_body;
+    double radius = 0;
+  };
+  void prepare(TimeNs t) const;
+  Point render(std::int64_t index) const;
+  std::optional<Hit> intersect_scene(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const;
+
   struct YawSegment {
     TimeNs t0;
     double yaw0, rate;
@@ -59,6 +75,9 @@ class Simulator : public PointSource {
   std::int64_t next_index_ = 0;
   TimeNs end_;
   std::vector<YawSegment> yaw_;
+  Eigen::Matrix3d mount_rotation_;
+  std::vector<PreparedBox> boxes_;
+  mutable std::vector<ObjectState> objects_;  // per-chunk state of the moving objects
 };
 
 }  // namespace mavtrack
