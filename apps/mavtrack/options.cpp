@@ -15,7 +15,10 @@
 namespace mavtrack::cli {
 
 TrackerConfig make_config(const std::string& config_file, const std::string& mode) {
-  TrackerConfig cfg = config_file.empty() ? TrackerConfig{} : load_tracker_config(config_file);
+  return make_config_mode(config_file.empty() ? TrackerConfig{} : load_tracker_config(config_file), mode);
+}
+
+TrackerConfig make_config_mode(TrackerConfig cfg, const std::string& mode) {
   if (mode.empty() || mode == "adaptive") {
     if (!mode.empty()) cfg.mode = TrackerMode::adaptive;
     return cfg;

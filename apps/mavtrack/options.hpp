@@ -13,6 +13,8 @@ namespace mavtrack::cli {
 /// Tracker configuration from an optional YAML file and a --mode string ("adaptive" or
 /// "fixed:HZ"); throws InputError naming the option on a bad value.
 TrackerConfig make_config(const std::string& config_file, const std::string& mode);
+/// `base` with the mode given as "adaptive" or "fixed:HZ".
+TrackerConfig make_config_mode(TrackerConfig base, const std::string& mode);
 /// Parses "X,Y,Z" (metres).
 Eigen::Vector3d parse_vector3(const std::string& text, const std::string& option);
 /// Creates `dir` (and parents); throws InputError when that fails.
