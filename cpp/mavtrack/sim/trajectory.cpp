@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "mavtrack/core/hermite.hpp"
 #include "mavtrack/core/pose.hpp"
 
 namespace mavtrack {
@@ -92,19 +93,15 @@ Eigen::Vector3d Trajectory::position(double t) const {
   if (t_.size() == 1 || t <= t_.front()) return p_.front();
   if (t >= t_.back()) return p_.back();
   const std::size_t i = segment(t);
-  const double h = t_[i + 1] - t_[i], s = (t - t_[i]) / h;
-  const double s2 = s * s, s3 = s2 * s;
-  return (2 * s3 - 3 * s2 + 1) * p_[i] + (s3 - 2 * s2 + s) * h * v_[i] + (-2 * s3 + 3 * s2) * p_[i + 1] +
-         (s3 - s2) * h * v_[i + 1];
+  const double h = t_[i + 1] - t_[i];
+  return hermite_position(p_[i], v_[i], p_[i + 1], v_[i + 1], h, (t - t_[i]) / h);
 }
 
 Eigen::Vector3d Trajectory::velocity(double t) const {
   if (t_.size() == 1 || t < t_.front() || t > t_.back()) return Eigen::Vector3d::Zero();
   const std::size_t i = segment(t);
-  const double h = t_[i + 1] - t_[i], s = (t - t_[i]) / h;
-  const double s2 = s * s;
-  return ((6 * s2 - 6 * s) * p_[i] + (6 * s - 6 * s2) * p_[i + 1]) / h + (3 * s2 - 4 * s + 1) * v_[i] +
-         (3 * s2 - 2 * s) * v_[i + 1];
+  const double h = t_[i + 1] - t_[i];
+  return hermite_velocity(p_[i], v_[i], p_[i + 1], v_[i + 1], h, (t - t_[i]) / h);
 }
 
 double Trajectory::yaw(double t) const {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "mavtrack/core/hermite.hpp"
+
 namespace mavtrack {
 namespace {
 
@@ -49,19 +51,16 @@ Eigen::Vector3d HermiteSpline::position(double t) const {
   if (t_.size() == 1) return p_.front();
   t = std::clamp(t, t_.front(), t_.back());
   const std::size_t i = segment(t);
-  const double h = t_[i + 1] - t_[i], u = (t - t_[i]) / h;
-  const double u2 = u * u, u3 = u2 * u;
-  return (2 * u3 - 3 * u2 + 1) * p_[i] + (u3 - 2 * u2 + u) * h * v_[i] + (-2 * u3 + 3 * u2) * p_[i + 1] +
-         (u3 - u2) * h * v_[i + 1];
+  const double h = t_[i + 1] - t_[i];
+  return hermite_position(p_[i], v_[i], p_[i + 1], v_[i + 1], h, (t - t_[i]) / h);
 }
 
 Eigen::Vector3d HermiteSpline::velocity(double t) const {
   if (t_.size() == 1) return v_.front();
   t = std::clamp(t, t_.front(), t_.back());
   const std::size_t i = segment(t);
-  const double h = t_[i + 1] - t_[i], u = (t - t_[i]) / h;
-  const double u2 = u * u;
-  return ((6 * u2 - 6 * u) * (p_[i] - p_[i + 1])) / h + (3 * u2 - 4 * u + 1) * v_[i] + (3 * u2 - 2 * u) * v_[i + 1];
+  const double h = t_[i + 1] - t_[i];
+  return hermite_velocity(p_[i], v_[i], p_[i + 1], v_[i + 1], h, (t - t_[i]) / h);
 }
 
 double HermiteSpline::arc_length(double t) const {
