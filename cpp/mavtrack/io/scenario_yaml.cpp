@@ -14,119 +14,20 @@
 
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/io/trajectory_csv.hpp"
+#include "mavtrack/io/yaml_reader.hpp"
 
 namespace mavtrack {
 namespace {
 
 namespace fs = std::filesystem;
-using Keys = std::initializer_list<std::string_view>;
-
-std::string join_path(const std::string& parent, std::string_view key) {
-  return parent.empty() ? std::string(key) : fmt::format("{}.{}", parent, key);
-}
-
-const char* type_name(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Map: return "a mapping";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Scalar: return n.Tag() == "!" ? "a quoted string" : "a scalar";
-    case YAML::NodeType::Null: return "nothing (null)";
-    case YAML::NodeType::Undefined: return "nothing";
-  }
-  return "?";
-}
 
 /// Walks the document; every accessor validates and reports errors with file, line and key path.
-class Parser {
+class Parser : public YamlReader {
  public:
-  Parser(std::string source, fs::path base_dir) : source_(std::move(source)), base_(std::move(base_dir)) {}
+  Parser(std::string source, fs::path base_dir) : YamlReader(std::move(source)), base_(std::move(base_dir)) {}
 
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& path, const std::string& problem) const {
-    const int line = at.IsDefined() ? at.Mark().line : -1;
-    if (line >= 0) throw InputError(fmt::format("{}:{}: {}: {}", source_, line + 1, path, problem));
-    throw InputError(fmt::format("{}: {}: {}", source_, path, problem));
-  }
-
-  /// Rejects keys outside `allowed` and duplicate keys.
-  void check_keys(const YAML::Node& map, const std::string& path, Keys allowed, std::string_view what = "") const {
-    std::set<std::string> seen;
-    for (const auto& kv : map) {
-      if (!kv.first.IsScalar()) fail(kv.first, path, "keys must be plain names");
-      const std::string key = kv.first.Scalar();
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        std::vector<std::string> names(allowed.begin(), allowed.end());
-        fail(kv.first, join_path(path, key),
-             fmt::format("unknown key{} (allowed: {})", what.empty() ? "" : fmt::format(" for {}", what),
-                         fmt::join(names, ", ")));
-      }
-      if (!seen.insert(key).second) fail(kv.first, join_path(path, key), "duplicate key");
-    }
-  }
-
-  YAML::Node map(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsMap()) fail(n, path, fmt::format("expected a mapping, got {}", type_name(n)));
-    return n;
-  }
-
-  /// The value of `key` in `parent`; fails when absent and `required`.
-  YAML::Node get(const YAML::Node& parent, std::string_view key, const std::string& path, bool required) const {
-    const YAML::Node n = parent[std::string(key)];
-    if (required && !n.IsDefined()) fail(parent, join_path(path, key), "required key is missing");
-    return n;
-  }
-
-  double number(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsScalar() || n.Tag() == "!") fail(n, path, fmt::format("expected a number, got {}", type_name(n)));
-    double v = 0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(n, path, fmt::format("expected a number, got '{}'", n.Scalar()));
-    }
-    if (!std::isfinite(v)) fail(n, path, fmt::format("expected a finite number, got '{}'", n.Scalar()));
-    return v;
-  }
-  double positive(const YAML::Node& n, const std::string& path) const {
-    const double v = number(n, path);
-    if (!(v > 0)) fail(n, path, fmt::format("must be positive, got {}", v));
-    return v;
-  }
-  double non_negative(const YAML::Node& n, const std::string& path) const {
-    const double v = number(n, path);
-    if (v < 0) fail(n, path, fmt::format("must not be negative, got {}", v));
-    return v;
-  }
   double reflectivity(const YAML::Node& n, const std::string& path) const {
-    const double v = number(n, path);
-    if (v < 0 || v > 1) fail(n, path, fmt::format("reflectivity must lie in 0..1, got {}", v));
-    return v;
-  }
-  bool boolean(const YAML::Node& n, const std::string& path) const {
-    bool b = false;
-    if (!n.IsScalar() || n.Tag() == "!" || !YAML::convert<bool>::decode(n, b))
-      fail(n, path,
-           fmt::format("expected true or false, got {}", n.IsScalar() ? "'" + n.Scalar() + "'" : type_name(n)));
-    return b;
-  }
-  std::string string(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsScalar()) fail(n, path, fmt::format("expected a string, got {}", type_name(n)));
-    return n.Scalar();
-  }
-  std::uint64_t unsigned_integer(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsScalar() || n.Tag() == "!") fail(n, path, fmt::format("expected an integer, got {}", type_name(n)));
-    const std::string& s = n.Scalar();
-    std::uint64_t v = 0;
-    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc() || ptr != s.data() + s.size() || s.empty())
-      fail(n, path, fmt::format("expected a non-negative integer, got '{}'", s));
-    return v;
-  }
-  Eigen::Vector3d vec3(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsSequence()) fail(n, path, fmt::format("expected a list of 3 numbers, got {}", type_name(n)));
-    if (n.size() != 3) fail(n, path, fmt::format("expected a list of 3 numbers, got {} element(s)", n.size()));
-    Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i) v[i] = number(n[i], fmt::format("{}[{}]", path, i));
-    return v;
+    return in_range(n, path, 0.0, 1.0, "reflectivity");
   }
 
   Scenario scenario(const YAML::Node& root) const {
@@ -152,7 +53,7 @@ class Parser {
         const std::string p = fmt::format("distractors[{}]", i);
         const YAML::Node traj = get(map(n[i], p), "trajectory", p, true);
         MovingObject d = object(n[i], p, {"person", "box", "tello"}, &traj);
-        d.trajectory = trajectory(traj, join_path(p, "trajectory"));
+        d.trajectory = trajectory(traj, join(p, "trajectory"));
         sc.distractors.push_back(std::move(d));
       }
     }
@@ -173,27 +74,27 @@ class Parser {
     check_keys(n, path, {"model", "position", "rpy", "range_noise", "emit_no_returns"});
     SensorSetup s;
     const YAML::Node m = get(n, "model", path, true);
-    const std::string name = string(m, join_path(path, "model"));
+    const std::string name = string(m, join(path, "model"));
     const auto model = parse_sensor_model(name);
     if (!model) {
       std::vector<std::string> names;
       for (SensorModel sm : all_sensor_models()) names.emplace_back(to_string(sm));
-      fail(m, join_path(path, "model"),
+      fail(m, join(path, "model"),
            fmt::format("unknown sensor model '{}' (known: {})", name, fmt::join(names, ", ")));
     }
     s.model = *model;
     if (const auto v = get(n, "position", path, false); v.IsDefined())
-      s.pose.position = vec3(v, join_path(path, "position"));
+      s.pose.position = vec3(v, join(path, "position"));
     if (const auto v = get(n, "rpy", path, false); v.IsDefined()) {
-      const Eigen::Vector3d rpy = vec3(v, join_path(path, "rpy"));
+      const Eigen::Vector3d rpy = vec3(v, join(path, "rpy"));
       s.pose.roll = deg_to_rad(rpy[0]);
       s.pose.pitch = deg_to_rad(rpy[1]);
       s.pose.yaw = deg_to_rad(rpy[2]);
     }
     if (const auto v = get(n, "range_noise", path, false); v.IsDefined())
-      s.range_noise = non_negative(v, join_path(path, "range_noise"));
+      s.range_noise = non_negative(v, join(path, "range_noise"));
     if (const auto v = get(n, "emit_no_returns", path, false); v.IsDefined())
-      s.emit_no_returns = boolean(v, join_path(path, "emit_no_returns"));
+      s.emit_no_returns = boolean(v, join(path, "emit_no_returns"));
     return s;
   }
 
@@ -201,13 +102,13 @@ class Parser {
     map(n, path);
     check_keys(n, path, {"center", "size", "yaw", "reflectivity"});
     Box b;
-    b.center = vec3(get(n, "center", path, true), join_path(path, "center"));
+    b.center = vec3(get(n, "center", path, true), join(path, "center"));
     const YAML::Node sn = get(n, "size", path, true);
-    b.size = vec3(sn, join_path(path, "size"));
-    if (!(b.size.array() > 0).all()) fail(sn, join_path(path, "size"), "every size must be positive");
-    if (const auto v = get(n, "yaw", path, false); v.IsDefined()) b.yaw = deg_to_rad(number(v, join_path(path, "yaw")));
+    b.size = vec3(sn, join(path, "size"));
+    if (!(b.size.array() > 0).all()) fail(sn, join(path, "size"), "every size must be positive");
+    if (const auto v = get(n, "yaw", path, false); v.IsDefined()) b.yaw = deg_to_rad(number(v, join(path, "yaw")));
     if (const auto v = get(n, "reflectivity", path, false); v.IsDefined())
-      b.reflectivity = reflectivity(v, join_path(path, "reflectivity"));
+      b.reflectivity = reflectivity(v, join(path, "reflectivity"));
     return b;
   }
 
@@ -216,11 +117,11 @@ class Parser {
     check_keys(n, path, {"ground_z", "ground_reflectivity", "boxes"});
     Scene s;
     if (const auto v = get(n, "ground_z", path, false); v.IsDefined())
-      s.ground_z = number(v, join_path(path, "ground_z"));
+      s.ground_z = number(v, join(path, "ground_z"));
     if (const auto v = get(n, "ground_reflectivity", path, false); v.IsDefined())
-      s.ground_reflectivity = reflectivity(v, join_path(path, "ground_reflectivity"));
+      s.ground_reflectivity = reflectivity(v, join(path, "ground_reflectivity"));
     if (const auto v = get(n, "boxes", path, false); v.IsDefined()) {
-      const std::string bp = join_path(path, "boxes");
+      const std::string bp = join(path, "boxes");
       if (!v.IsSequence()) fail(v, bp, fmt::format("expected a list, got {}", type_name(v)));
       for (std::size_t i = 0; i < v.size(); ++i) s.boxes.push_back(box(v[i], fmt::format("{}[{}]", bp, i)));
     }
@@ -237,36 +138,36 @@ class Parser {
       check_keys(n, path, {"model", "size", "reflectivity", "yaw"});
     MovingObject o;
     const YAML::Node m = get(n, "model", path, true);
-    o.model = string(m, join_path(path, "model"));
+    o.model = string(m, join(path, "model"));
     if (std::find(models.begin(), models.end(), o.model) == models.end())
-      fail(m, join_path(path, "model"),
+      fail(m, join(path, "model"),
            fmt::format("unknown model '{}' (known: {})", o.model, fmt::join(models, ", ")));
     double refl = o.model == "tello" ? 0.1 : o.model == "person" ? 0.4 : 0.5;
     if (const auto v = get(n, "reflectivity", path, false); v.IsDefined())
-      refl = reflectivity(v, join_path(path, "reflectivity"));
+      refl = reflectivity(v, join(path, "reflectivity"));
     const YAML::Node size = get(n, "size", path, o.model == "box");
-    if (size.IsDefined() && o.model != "box") fail(size, join_path(path, "size"), "only a box model takes a size");
+    if (size.IsDefined() && o.model != "box") fail(size, join(path, "size"), "only a box model takes a size");
     const YAML::Node height = get(n, "height", path, false);
     if (height.IsDefined() && o.model != "person")
-      fail(height, join_path(path, "height"), "only a person model takes a height");
+      fail(height, join(path, "height"), "only a person model takes a height");
     if (o.model == "tello") {
       o.shape = make_tello_shape(refl);
     } else if (o.model == "box") {
-      const Eigen::Vector3d s = vec3(size, join_path(path, "size"));
-      if (!(s.array() > 0).all()) fail(size, join_path(path, "size"), "every size must be positive");
+      const Eigen::Vector3d s = vec3(size, join(path, "size"));
+      if (!(s.array() > 0).all()) fail(size, join(path, "size"), "every size must be positive");
       o.shape = make_box_shape(s, refl);
     } else {
-      o.shape = make_person_shape(height.IsDefined() ? positive(height, join_path(path, "height")) : 1.7, refl);
+      o.shape = make_person_shape(height.IsDefined() ? positive(height, join(path, "height")) : 1.7, refl);
     }
     if (const auto v = get(n, "yaw", path, false); v.IsDefined())
-      o.fixed_yaw = deg_to_rad(number(v, join_path(path, "yaw")));
+      o.fixed_yaw = deg_to_rad(number(v, join(path, "yaw")));
     return o;
   }
 
   Trajectory trajectory(const YAML::Node& n, const std::string& path) const {
     map(n, path);
     const YAML::Node tn = get(n, "type", path, true);
-    const std::string type = string(tn, join_path(path, "type"));
+    const std::string type = string(tn, join(path, "type"));
     const std::string what = "type " + type;
     if (type == "line")
       check_keys(n, path, {"type", "offset", "start_time", "from", "to", "speed", "accel"}, what);
@@ -277,9 +178,9 @@ class Parser {
     else if (type == "csv")
       check_keys(n, path, {"type", "offset", "start_time", "file", "cleaning"}, what);
     else
-      fail(tn, join_path(path, "type"),
+      fail(tn, join(path, "type"),
            fmt::format("unknown trajectory type '{}' (known: line, circle, figure8, waypoints, csv)", type));
-    auto key = [&](std::string_view k) { return join_path(path, k); };
+    auto key = [&](std::string_view k) { return join(path, k); };
     auto req = [&](std::string_view k) { return get(n, k, path, true); };
     auto opt = [&](std::string_view k) { return get(n, k, path, false); };
 
@@ -332,10 +233,10 @@ class Parser {
           map(cn, cp);
           check_keys(cn, cp, {"max_speed", "max_gap", "smoothing"});
           if (const auto v = cn["max_speed"]; v.IsDefined())
-            cleaning.max_speed = positive(v, join_path(cp, "max_speed"));
-          if (const auto v = cn["max_gap"]; v.IsDefined()) cleaning.max_gap = positive(v, join_path(cp, "max_gap"));
+            cleaning.max_speed = positive(v, join(cp, "max_speed"));
+          if (const auto v = cn["max_gap"]; v.IsDefined()) cleaning.max_gap = positive(v, join(cp, "max_gap"));
           if (const auto v = cn["smoothing"]; v.IsDefined())
-            cleaning.smoothing = positive(v, join_path(cp, "smoothing"));
+            cleaning.smoothing = positive(v, join(cp, "smoothing"));
         }
         try {
           traj = load_mocap_trajectory(file, cleaning);
@@ -376,20 +277,14 @@ class Parser {
     return out;
   }
 
-  std::string source_;
   fs::path base_;
 };
 
 }  // namespace
 
 Scenario parse_scenario(const std::string& yaml_text, const fs::path& base_dir, const std::string& source_name) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(fmt::format("{}:{}: YAML syntax error: {}", source_name, e.mark.line + 1, e.msg));
-  }
-  return Parser(source_name, base_dir).scenario(root);
+  const Parser parser(source_name, base_dir);
+  return parser.scenario(parser.load(yaml_text));
 }
 
 Scenario load_scenario(const fs::path& path) {
