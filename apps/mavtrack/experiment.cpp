@@ -10,7 +10,9 @@
 
 #include "commands.hpp"
 #include "mavtrack/core/error.hpp"
+#include "mavtrack/eval/density_study.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
+#include "mavtrack/io/svg_plot.hpp"
 #include "mavtrack/io/track_output.hpp"
 #include "options.hpp"
 
@@ -79,6 +81,69 @@ void write_tables(const std::vector<Row>& rows, const std::filesystem::path& out
   fmt::print("\n{}", std::string(std::istreambuf_iterator<char>(in), {}));
 }
 
+/// The paper's density figure per sensor: points on a Tello vs distance for each integration time,
+/// with the 4-point (HF) and 20-point (MF) thresholds and the distance up to which each is met.
+void run_density(const std::filesystem::path& out, int threads) {
+  const std::vector<SensorModel> sensors{SensorModel::horizon, SensorModel::avia, SensorModel::mid40,
+                                         SensorModel::mid70, SensorModel::mid360, SensorModel::tele15};
+  DensityStudyOptions opt;
+  for (int d = 1; d <= 30; ++d) opt.distances.push_back(d);
+  opt.integration_s = {0.01, 0.02, 0.05, 0.1, 0.2, 0.5};
+  std::vector<std::vector<DensitySample>> results(sensors.size());
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::max(1, threads));
+  tbb::parallel_for(std::size_t{0}, sensors.size(), [&](std::size_t i) {
+    results[i] = measure_density(sensors[i], opt);
+    fmt::print("density: {} done\n", to_string(sensors[i]));
+    std::fflush(stdout);
+  });
+  std::ofstream csv(out / "density.csv"), md(out / "density.md");
+  csv << "sensor,distance_m,integration_ms,mean_points,std_points,model_points,windows\n";
+  md << "Largest distance (m) at which the mean count on a Tello reaches the HF (4) / MF (20) minimum:\n\n"
+        "| sensor | 10 ms | 20 ms | 50 ms | 100 ms | 200 ms | 500 ms |\n|---|---|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < sensors.size(); ++i) {
+    const std::string name(to_string(sensors[i]));
+    Plot plot;
+    plot.title = fmt::format("Points on a Tello vs distance ({})", name);
+    plot.x_label = "distance (m)";
+    plot.y_label = "returns on the MAV per frame";
+    plot.log_y = true;
+    plot.y_min = 0.1;
+    md << "| " << name;
+    const char* colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
+    for (std::size_t k = 0; k < opt.integration_s.size(); ++k) {
+      const double I = opt.integration_s[k];
+      PlotSeries measured, model;
+      measured.label = fmt::format("{:.0f} ms (dashed: model)", 1000 * I);
+      measured.color = model.color = colors[k % std::size(colors)];
+      model.dashed = true;
+      model.width = 1.0;
+      for (const DensitySample& s : results[i]) {
+        if (std::abs(s.integration_s - I) > 1e-9) continue;
+        csv << fmt::format("{},{:.0f},{:.0f},{:.3f},{:.3f},{:.3f},{}\n", name, s.distance, 1000 * I, s.mean, s.stddev,
+                           s.model, s.windows);
+        measured.x.push_back(s.distance);
+        measured.y.push_back(s.mean > 0 ? s.mean : NAN);
+        measured.y_low.push_back(std::max(0.1, s.mean - s.stddev));
+        measured.y_high.push_back(std::max(0.1, s.mean + s.stddev));
+        model.x.push_back(s.distance);
+        model.y.push_back(s.model);
+      }
+      plot.series.push_back(measured);
+      plot.series.push_back(model);
+      md << fmt::format(" | {:.0f} / {:.0f}", max_distance(results[i], I, 4), max_distance(results[i], I, 20));
+    }
+    md << " |\n";
+    plot.lines.push_back({"HF minimum: 4 points", 4, false, "#333"});
+    plot.lines.push_back({"MF minimum: 20 points", 20, false, "#333"});
+    write_svg(plot, out / fmt::format("density_{}.svg", name));
+  }
+  md << "\nMeasured in the simulator: five hovering Tellos across the field of view, returns inside the MAV's box "
+        "(grown by 3 sigma of range noise) per window.\n";
+  if (!csv.flush() || !md.flush()) throw InputError(fmt::format("{}: cannot write the tables", out.string()));
+  std::ifstream in(out / "density.md");
+  fmt::print("\n{}", std::string(std::istreambuf_iterator<char>(in), {}));
+}
+
 }  // namespace
 
 void add_experiment(CLI::App& app) {
@@ -90,9 +155,10 @@ void add_experiment(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("experiment", "Run an experiment and write its tables");
   cmd->add_option("name", args->name,
                   "real-flights: every replay of a real flight (SCENARIOS/real), per sensor; "
-                  "fixed-vs-adaptive: the paper's circle and open-area flights at every fixed frequency and adaptive")
+                  "fixed-vs-adaptive: the paper's circle and open-area flights at every fixed frequency and adaptive; "
+                  "density: points on the MAV vs distance and integration time, per sensor")
       ->required()
-      ->check(CLI::IsMember({"real-flights", "fixed-vs-adaptive"}));
+      ->check(CLI::IsMember({"real-flights", "fixed-vs-adaptive", "density"}));
   cmd->add_option("--out", args->out, "Output directory")->required();
   cmd->add_option("--config", args->config, "Tracker configuration (YAML)");
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ (real-flights)");
@@ -103,6 +169,8 @@ void add_experiment(CLI::App& app) {
     make_config(args->config, args->mode);  // validates --mode early
     const std::filesystem::path out(args->out), dir(args->scenarios);
     make_output_dir(out);
+    const int threads = args->jobs > 0 ? args->jobs : static_cast<int>(std::thread::hardware_concurrency());
+    if (args->name == "density") return run_density(out, threads);
     std::vector<Job> jobs;
     if (args->name == "real-flights") {
       for (const auto& f : scenario_files(dir / "real")) {
@@ -116,7 +184,6 @@ void add_experiment(CLI::App& app) {
         for (const char* mode : {"fixed:1", "fixed:2", "fixed:5", "fixed:10", "fixed:20", "fixed:50", "fixed:100", "adaptive"})
           jobs.push_back({dir / (std::string(name) + ".yaml"), name, mode});
     }
-    const int threads = args->jobs > 0 ? args->jobs : static_cast<int>(std::thread::hardware_concurrency());
     std::vector<Row> rows = run_jobs(jobs, cfg, threads);
     std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
       return std::tie(a.sensor, a.flight) < std::tie(b.sensor, b.flight);
