@@ -13,6 +13,7 @@
 #include "mavtrack/eval/density_study.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/svg_plot.hpp"
+#include "mavtrack/sim/trajectory.hpp"
 #include "mavtrack/io/track_output.hpp"
 #include "options.hpp"
 
@@ -144,6 +145,74 @@ void run_density(const std::filesystem::path& out, int threads) {
   fmt::print("\n{}", std::string(std::istreambuf_iterator<char>(in), {}));
 }
 
+/// The paper's speed figure: distance between consecutive detections vs MAV speed for each fixed
+/// frame rate, against the ideal speed / rate; a Horizon watches a Tello crossing 12 m at 8 m.
+void run_speed(const std::filesystem::path& out, int threads) {
+  const std::vector<double> rates{1, 2, 5, 10, 20, 50, 100};
+  const std::vector<double> speeds{0.2, 0.5, 1, 1.5, 2, 3, 4, 5, 6};
+  struct Cell {
+    double rate, speed, spacing = NAN, persistence = 0;
+    int detections = 0;
+  };
+  std::vector<Cell> cells;
+  for (double r : rates)
+    for (double v : speeds) cells.push_back({r, v});
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::max(1, threads));
+  tbb::parallel_for(std::size_t{0}, cells.size(), [&](std::size_t i) {
+    Cell& c = cells[i];
+    Scenario sc;
+    sc.seed = 1;
+    sc.sensor.model = SensorModel::horizon;
+    sc.sensor.pose.position = {0, 0, 1.0};
+    sc.scene.ground_z = 0.0;
+    sc.target.shape = make_tello_shape(0.1);
+    sc.target.trajectory = make_line({8, -6, 1.2}, {8, 6, 1.2}, c.speed, 0.0, 8.0);
+    sc.duration = sc.target.trajectory.duration();
+    const EvalResult r = evaluate(sc, make_config_mode(TrackerConfig{}, fmt::format("fixed:{}", c.rate)));
+    // Spacing of consecutive detections (frames that measured the MAV) while the flight cruises.
+    std::vector<Eigen::Vector3d> det;
+    for (const Estimate& e : r.estimates)
+      if (e.points > 0 && e.status != TrackStatus::lost) det.push_back(e.p);
+    double sum = 0;
+    for (std::size_t k = 1; k < det.size(); ++k) sum += (det[k] - det[k - 1]).norm();
+    c.detections = static_cast<int>(det.size());
+    if (det.size() > 1) c.spacing = sum / static_cast<double>(det.size() - 1);
+    c.persistence = r.metrics.persistence;
+  });
+  std::ofstream csv(out / "speed.csv");
+  csv << "rate_hz,speed_mps,mean_spacing_m,ideal_spacing_m,detections,persistence\n";
+  Plot plot;
+  plot.title = "Distance between consecutive detections (Horizon, Tello crossing at 8 m)";
+  plot.x_label = "MAV speed (m/s)";
+  plot.y_label = "distance between detections (m)";
+  plot.log_y = true;
+  plot.y_min = 0.001;
+  const char* colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"};
+  for (std::size_t k = 0; k < rates.size(); ++k) {
+    PlotSeries measured, ideal;
+    measured.label = fmt::format("{:g} Hz (dashed: speed / rate)", rates[k]);
+    measured.color = ideal.color = colors[k];
+    ideal.dashed = true;
+    ideal.width = 1.0;
+    for (const Cell& c : cells) {
+      if (c.rate != rates[k]) continue;
+      csv << fmt::format("{:g},{:g},{:.4f},{:.4f},{},{:.3f}\n", c.rate, c.speed, c.spacing, c.speed / c.rate,
+                         c.detections, c.persistence);
+      // A run that lost the track (persistence < 0.5) has no meaningful spacing.
+      measured.x.push_back(c.speed);
+      measured.y.push_back(c.persistence >= 0.5 ? c.spacing : NAN);
+      ideal.x.push_back(c.speed);
+      ideal.y.push_back(c.speed / c.rate);
+    }
+    plot.series.push_back(measured);
+    plot.series.push_back(ideal);
+  }
+  write_svg(plot, out / "speed.svg");
+  if (!csv.flush()) throw InputError(fmt::format("{}: cannot write speed.csv", out.string()));
+  std::ifstream in(out / "speed.csv");
+  fmt::print("\n{}", std::string(std::istreambuf_iterator<char>(in), {}));
+}
+
 }  // namespace
 
 void add_experiment(CLI::App& app) {
@@ -156,9 +225,10 @@ void add_experiment(CLI::App& app) {
   cmd->add_option("name", args->name,
                   "real-flights: every replay of a real flight (SCENARIOS/real), per sensor; "
                   "fixed-vs-adaptive: the paper's circle and open-area flights at every fixed frequency and adaptive; "
-                  "density: points on the MAV vs distance and integration time, per sensor")
+                  "density: points on the MAV vs distance and integration time, per sensor; "
+                  "speed: distance between consecutive detections vs MAV speed per fixed frame rate")
       ->required()
-      ->check(CLI::IsMember({"real-flights", "fixed-vs-adaptive", "density"}));
+      ->check(CLI::IsMember({"real-flights", "fixed-vs-adaptive", "density", "speed"}));
   cmd->add_option("--out", args->out, "Output directory")->required();
   cmd->add_option("--config", args->config, "Tracker configuration (YAML)");
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ (real-flights)");
@@ -171,6 +241,7 @@ void add_experiment(CLI::App& app) {
     make_output_dir(out);
     const int threads = args->jobs > 0 ? args->jobs : static_cast<int>(std::thread::hardware_concurrency());
     if (args->name == "density") return run_density(out, threads);
+    if (args->name == "speed") return run_speed(out, threads);
     std::vector<Job> jobs;
     if (args->name == "real-flights") {
       for (const auto& f : scenario_files(dir / "real")) {
