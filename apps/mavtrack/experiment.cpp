@@ -1,3 +1,5 @@
+// mavtrack experiment NAME --out DIR: the paper's experiments, reproduced in the simulator, and the
+// real-flight replays; tables as CSV and Markdown, figures as SVG, and DIR/report.html.
 #include <fmt/format.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -5,7 +7,9 @@
 #include <algorithm>
 #include <atomic>
 #include <fstream>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "commands.hpp"
@@ -13,94 +17,120 @@
 #include "mavtrack/eval/density_study.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/svg_plot.hpp"
-#include "mavtrack/sim/trajectory.hpp"
 #include "mavtrack/io/track_output.hpp"
+#include "mavtrack/sim/trajectory.hpp"
 #include "options.hpp"
+#include "report.hpp"
 
 namespace mavtrack::cli {
 namespace {
 
+namespace fs = std::filesystem;
+
+const char* kColors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+
+struct Context {
+  fs::path out, scenarios;
+  TrackerConfig config;
+  std::string mode;
+  int threads = 1;
+};
+
+/// One evaluation: a scenario file, optionally with another sensor, in one tracker mode.
 struct Job {
-  std::filesystem::path scenario;
+  fs::path scenario;
   std::string flight, mode;
+  std::optional<SensorModel> sensor;
 };
 
 struct Row {
   std::string flight, sensor, mode;
   Metrics metrics;
   double validated = 0;
+  std::vector<double> t, error;  ///< position error over time (NaN while lost)
 };
 
-std::vector<std::filesystem::path> scenario_files(const std::filesystem::path& dir) {
-  std::vector<std::filesystem::path> files;
-  if (!std::filesystem::is_directory(dir)) throw InputError(fmt::format("{}: no such directory", dir.string()));
-  for (const auto& e : std::filesystem::directory_iterator(dir))
+std::vector<fs::path> scenario_files(const fs::path& dir) {
+  std::vector<fs::path> files;
+  if (!fs::is_directory(dir)) throw InputError(fmt::format("{}: no such directory", dir.string()));
+  for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".yaml") files.push_back(e.path());
   std::sort(files.begin(), files.end());
   if (files.empty()) throw InputError(fmt::format("{}: no scenario files", dir.string()));
   return files;
 }
 
-/// Evaluates every job in parallel (each simulates and tracks one scenario in one mode).
-std::vector<Row> run_jobs(const std::vector<Job>& jobs, const TrackerConfig& base, int threads) {
+/// Evaluates every job in parallel (each simulates and tracks one scenario).
+std::vector<Row> run_jobs(const std::vector<Job>& jobs, const Context& ctx) {
   std::vector<Row> rows(jobs.size());
   std::atomic<int> done{0};
   std::mutex print;
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::max(1, threads));
   tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {
-    const Scenario sc = load_scenario(jobs[i].scenario);
-    const EvalResult r = evaluate(sc, make_config_mode(base, jobs[i].mode));
+    Scenario sc = load_scenario(jobs[i].scenario);
+    if (jobs[i].sensor) sc.sensor.model = *jobs[i].sensor;
+    const EvalResult r = evaluate(sc, make_config_mode(ctx.config, jobs[i].mode));
     Row& row = rows[i];
     row.sensor = std::string(to_string(sc.sensor.model));
     row.flight = jobs[i].flight;
     row.mode = jobs[i].mode;
     row.metrics = r.metrics;
     row.validated = r.validated_fraction;
+    double next = 0;
+    for (const Estimate& e : r.estimates) {
+      const double t = ns_to_s(e.t);
+      if (t < next) continue;
+      next = t + 0.05;
+      row.t.push_back(t);
+      const bool ok = e.status != TrackStatus::lost && sc.target.trajectory.available(t);
+      row.error.push_back(ok ? 100 * (e.p - sc.target.trajectory.position(t)).norm() : NAN);
+    }
     std::lock_guard lock(print);
-    fmt::print("[{}/{}] {:<18} {:<8} {:<10} RMSE {:.3f} m  persistence {:.3f}\n", ++done, jobs.size(), row.flight,
+    fmt::print("[{}/{}] {:<16} {:<8} {:<10} RMSE {:.3f} m  persistence {:.3f}\n", ++done, jobs.size(), row.flight,
                row.sensor, row.mode, r.metrics.ate_rmse_m, r.metrics.persistence);
     std::fflush(stdout);
   });
   return rows;
 }
 
-/// Writes DIR/NAME.csv and DIR/NAME.md (a Markdown table) and prints the table.
-void write_tables(const std::vector<Row>& rows, const std::filesystem::path& out, const std::string& name) {
-  std::ofstream csv(out / (name + ".csv")), md(out / (name + ".md"));
+/// The metrics table of evaluation rows, also written as NAME.csv.
+Table metrics_table(const std::vector<Row>& rows, const fs::path& csv_path) {
+  std::ofstream csv(csv_path);
   csv << "flight,sensor,mode,ate_rmse_m,max_error_m,persistence,track_losses,validated_fraction,gt_duration_s\n";
-  md << "| flight | sensor | mode | ATE RMSE (cm) | max error (cm) | persistence | losses | validated |\n"
-        "|---|---|---|---|---|---|---|---|\n";
+  Table t{{"flight", "sensor", "mode", "ATE RMSE (cm)", "max error (cm)", "persistence", "losses", "validated"}, {}};
   for (const Row& r : rows) {
     const Metrics& m = r.metrics;
     csv << fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{},{:.3f},{:.2f}\n", r.flight, r.sensor, r.mode, m.ate_rmse_m,
                        m.max_error_m, m.persistence, m.track_losses, r.validated, m.gt_duration_s);
-    md << fmt::format("| {} | {} | {} | {:.1f} | {:.1f} | {:.3f} | {} | {:.2f} |\n", r.flight, r.sensor, r.mode,
-                      100 * m.ate_rmse_m, 100 * m.max_error_m, m.persistence, m.track_losses, r.validated);
+    t.rows.push_back({r.flight, r.sensor, r.mode, fmt::format("{:.1f}", 100 * m.ate_rmse_m),
+                      fmt::format("{:.1f}", 100 * m.max_error_m), fmt::format("{:.3f}", m.persistence),
+                      std::to_string(m.track_losses), fmt::format("{:.2f}", r.validated)});
   }
-  if (!csv.flush() || !md.flush()) throw InputError(fmt::format("{}: cannot write the tables", out.string()));
-  std::ifstream in(out / (name + ".md"));
-  fmt::print("\n{}", std::string(std::istreambuf_iterator<char>(in), {}));
+  if (!csv.flush()) throw InputError(fmt::format("{}: cannot write", csv_path.string()));
+  return t;
 }
 
 /// The paper's density figure per sensor: points on a Tello vs distance for each integration time,
 /// with the 4-point (HF) and 20-point (MF) thresholds and the distance up to which each is met.
-void run_density(const std::filesystem::path& out, int threads) {
-  const std::vector<SensorModel> sensors{SensorModel::horizon, SensorModel::avia, SensorModel::mid40,
-                                         SensorModel::mid70, SensorModel::mid360, SensorModel::tele15};
+Section density(const Context& ctx) {
+  const std::vector<SensorModel> sensors = all_sensor_models();
   DensityStudyOptions opt;
   for (int d = 1; d <= 30; ++d) opt.distances.push_back(d);
   opt.integration_s = {0.01, 0.02, 0.05, 0.1, 0.2, 0.5};
   std::vector<std::vector<DensitySample>> results(sensors.size());
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::max(1, threads));
   tbb::parallel_for(std::size_t{0}, sensors.size(), [&](std::size_t i) {
     results[i] = measure_density(sensors[i], opt);
     fmt::print("density: {} done\n", to_string(sensors[i]));
     std::fflush(stdout);
   });
-  std::ofstream csv(out / "density.csv"), md(out / "density.md");
+  Section s{"density", "Points on the MAV vs distance and integration time", "", {}, {}};
+  s.text =
+      "Five Tellos (reflectivity 10 %) hover across the field of view at each distance; the returns inside each "
+      "MAV's box (grown by 3 sigma of range noise) are counted per integration window (mean and +-1 standard "
+      "deviation band) and compared with the tracker's analytic density model (dashed). The table gives the "
+      "largest distance at which the mean count reaches the paper's HF minimum (4 points) / MF minimum (20 points).";
+  Table t{{"sensor", "10 ms", "20 ms", "50 ms", "100 ms", "200 ms", "500 ms"}, {}};
+  std::ofstream csv(ctx.out / "density.csv");
   csv << "sensor,distance_m,integration_ms,mean_points,std_points,model_points,windows\n";
-  md << "Largest distance (m) at which the mean count on a Tello reaches the HF (4) / MF (20) minimum:\n\n"
-        "| sensor | 10 ms | 20 ms | 50 ms | 100 ms | 200 ms | 500 ms |\n|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < sensors.size(); ++i) {
     const std::string name(to_string(sensors[i]));
     Plot plot;
@@ -109,45 +139,43 @@ void run_density(const std::filesystem::path& out, int threads) {
     plot.y_label = "returns on the MAV per frame";
     plot.log_y = true;
     plot.y_min = 0.1;
-    md << "| " << name;
-    const char* colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
+    std::vector<std::string> row{name};
     for (std::size_t k = 0; k < opt.integration_s.size(); ++k) {
       const double I = opt.integration_s[k];
       PlotSeries measured, model;
       measured.label = fmt::format("{:.0f} ms (dashed: model)", 1000 * I);
-      measured.color = model.color = colors[k % std::size(colors)];
+      measured.color = model.color = kColors[k % std::size(kColors)];
       model.dashed = true;
       model.width = 1.0;
-      for (const DensitySample& s : results[i]) {
-        if (std::abs(s.integration_s - I) > 1e-9) continue;
-        csv << fmt::format("{},{:.0f},{:.0f},{:.3f},{:.3f},{:.3f},{}\n", name, s.distance, 1000 * I, s.mean, s.stddev,
-                           s.model, s.windows);
-        measured.x.push_back(s.distance);
-        measured.y.push_back(s.mean > 0 ? s.mean : NAN);
-        measured.y_low.push_back(std::max(0.1, s.mean - s.stddev));
-        measured.y_high.push_back(std::max(0.1, s.mean + s.stddev));
-        model.x.push_back(s.distance);
-        model.y.push_back(s.model);
+      for (const DensitySample& d : results[i]) {
+        if (std::abs(d.integration_s - I) > 1e-9) continue;
+        csv << fmt::format("{},{:.0f},{:.0f},{:.3f},{:.3f},{:.3f},{}\n", name, d.distance, 1000 * I, d.mean, d.stddev,
+                           d.model, d.windows);
+        measured.x.push_back(d.distance);
+        measured.y.push_back(d.mean > 0 ? d.mean : NAN);
+        measured.y_low.push_back(std::max(0.1, d.mean - d.stddev));
+        measured.y_high.push_back(std::max(0.1, d.mean + d.stddev));
+        model.x.push_back(d.distance);
+        model.y.push_back(d.model);
       }
       plot.series.push_back(measured);
       plot.series.push_back(model);
-      md << fmt::format(" | {:.0f} / {:.0f}", max_distance(results[i], I, 4), max_distance(results[i], I, 20));
+      row.push_back(fmt::format("{:.0f} / {:.0f} m", max_distance(results[i], I, 4), max_distance(results[i], I, 20)));
     }
-    md << " |\n";
+    t.rows.push_back(row);
     plot.lines.push_back({"HF minimum: 4 points", 4, false, "#333"});
     plot.lines.push_back({"MF minimum: 20 points", 20, false, "#333"});
-    write_svg(plot, out / fmt::format("density_{}.svg", name));
+    const std::string file = fmt::format("density_{}.svg", name);
+    write_svg(plot, ctx.out / file);
+    s.figures.push_back(file);
   }
-  md << "\nMeasured in the simulator: five hovering Tellos across the field of view, returns inside the MAV's box "
-        "(grown by 3 sigma of range noise) per window.\n";
-  if (!csv.flush() || !md.flush()) throw InputError(fmt::format("{}: cannot write the tables", out.string()));
-  std::ifstream in(out / "density.md");
-  fmt::print("\n{}", std::string(std::istreambuf_iterator<char>(in), {}));
+  s.tables.push_back(t);
+  return s;
 }
 
 /// The paper's speed figure: distance between consecutive detections vs MAV speed for each fixed
 /// frame rate, against the ideal speed / rate; a Horizon watches a Tello crossing 12 m at 8 m.
-void run_speed(const std::filesystem::path& out, int threads) {
+Section speed(const Context& ctx) {
   const std::vector<double> rates{1, 2, 5, 10, 20, 50, 100};
   const std::vector<double> speeds{0.2, 0.5, 1, 1.5, 2, 3, 4, 5, 6};
   struct Cell {
@@ -157,7 +185,6 @@ void run_speed(const std::filesystem::path& out, int threads) {
   std::vector<Cell> cells;
   for (double r : rates)
     for (double v : speeds) cells.push_back({r, v});
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::max(1, threads));
   tbb::parallel_for(std::size_t{0}, cells.size(), [&](std::size_t i) {
     Cell& c = cells[i];
     Scenario sc;
@@ -168,9 +195,8 @@ void run_speed(const std::filesystem::path& out, int threads) {
     sc.target.shape = make_tello_shape(0.1);
     sc.target.trajectory = make_line({8, -6, 1.2}, {8, 6, 1.2}, c.speed, 0.0, 8.0);
     sc.duration = sc.target.trajectory.duration();
-    const EvalResult r = evaluate(sc, make_config_mode(TrackerConfig{}, fmt::format("fixed:{}", c.rate)));
-    // Spacing of consecutive detections (frames that measured the MAV) while the flight cruises.
-    std::vector<Eigen::Vector3d> det;
+    const EvalResult r = evaluate(sc, make_config_mode(ctx.config, fmt::format("fixed:{}", c.rate)));
+    std::vector<Eigen::Vector3d> det;  // frames that measured the MAV
     for (const Estimate& e : r.estimates)
       if (e.points > 0 && e.status != TrackStatus::lost) det.push_back(e.p);
     double sum = 0;
@@ -179,7 +205,8 @@ void run_speed(const std::filesystem::path& out, int threads) {
     if (det.size() > 1) c.spacing = sum / static_cast<double>(det.size() - 1);
     c.persistence = r.metrics.persistence;
   });
-  std::ofstream csv(out / "speed.csv");
+  fmt::print("speed: {} runs done\n", cells.size());
+  std::ofstream csv(ctx.out / "speed.csv");
   csv << "rate_hz,speed_mps,mean_spacing_m,ideal_spacing_m,detections,persistence\n";
   Plot plot;
   plot.title = "Distance between consecutive detections (Horizon, Tello crossing at 8 m)";
@@ -187,30 +214,137 @@ void run_speed(const std::filesystem::path& out, int threads) {
   plot.y_label = "distance between detections (m)";
   plot.log_y = true;
   plot.y_min = 0.001;
-  const char* colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"};
+  Table t{{"rate"}, {}};
+  for (double v : speeds) t.header.push_back(fmt::format("{:g} m/s", v));
   for (std::size_t k = 0; k < rates.size(); ++k) {
     PlotSeries measured, ideal;
     measured.label = fmt::format("{:g} Hz (dashed: speed / rate)", rates[k]);
-    measured.color = ideal.color = colors[k];
+    measured.color = ideal.color = kColors[k];
     ideal.dashed = true;
     ideal.width = 1.0;
+    std::vector<std::string> row{fmt::format("{:g} Hz", rates[k])};
     for (const Cell& c : cells) {
       if (c.rate != rates[k]) continue;
       csv << fmt::format("{:g},{:g},{:.4f},{:.4f},{},{:.3f}\n", c.rate, c.speed, c.spacing, c.speed / c.rate,
                          c.detections, c.persistence);
-      // A run that lost the track (persistence < 0.5) has no meaningful spacing.
+      // A run that lost the track for most of the flight has no meaningful spacing.
+      const bool tracked = c.persistence >= 0.5;
       measured.x.push_back(c.speed);
-      measured.y.push_back(c.persistence >= 0.5 ? c.spacing : NAN);
+      measured.y.push_back(tracked ? c.spacing : NAN);
       ideal.x.push_back(c.speed);
       ideal.y.push_back(c.speed / c.rate);
+      row.push_back(tracked ? fmt::format("{:.3f} m ({:.2f})", c.spacing, c.persistence)
+                            : fmt::format("lost ({:.2f})", c.persistence));
     }
+    t.rows.push_back(row);
     plot.series.push_back(measured);
     plot.series.push_back(ideal);
   }
-  write_svg(plot, out / "speed.svg");
-  if (!csv.flush()) throw InputError(fmt::format("{}: cannot write speed.csv", out.string()));
-  std::ifstream in(out / "speed.csv");
-  fmt::print("\n{}", std::string(std::istreambuf_iterator<char>(in), {}));
+  write_svg(plot, ctx.out / "speed.svg");
+  Section s{"speed", "Distance between consecutive detections vs speed", "", {t}, {"speed.svg"}};
+  s.text =
+      "A Tello crosses the Horizon's field of view at 8 m at constant speed; the tracker runs at a fixed frame rate. "
+      "Cells give the mean distance between consecutive detections and, in brackets, the persistence; 'lost' "
+      "marks runs that lost the track for most of the flight. Below the ideal line's speed the spacing is set by "
+      "the measurement noise; where it falls below the ideal, frames are missed.";
+  return s;
+}
+
+/// Error over time of every mode on one scenario.
+std::string error_figure(const std::vector<Row>& rows, const std::string& flight, const fs::path& out) {
+  Plot plot;
+  plot.title = fmt::format("Position error over time ({})", flight);
+  plot.x_label = "time (s)";
+  plot.y_label = "error (cm), gaps: track lost";
+  plot.y_min = 0;
+  plot.y_max = 50;
+  std::size_t k = 0;
+  for (const Row& r : rows) {
+    if (r.flight != flight) continue;
+    PlotSeries s;
+    s.label = r.mode;
+    s.color = kColors[k++ % std::size(kColors)];
+    s.width = 1.0;
+    s.x = r.t;
+    s.y = r.error;
+    plot.series.push_back(s);
+  }
+  const std::string file = fmt::format("error_{}.svg", flight);
+  write_svg(plot, out / file);
+  return file;
+}
+
+/// The paper's trajectory experiments: the 4-revolution circle near a wall and the open-area
+/// flight from 2 to 17 m, at every fixed frame rate and adaptive.
+Section trajectories(const Context& ctx) {
+  std::vector<Job> jobs;
+  for (const char* name : {"arena_circle", "hall_open_area"})
+    for (const char* mode : {"fixed:1", "fixed:2", "fixed:5", "fixed:10", "fixed:20", "fixed:50", "fixed:100", "adaptive"})
+      jobs.push_back({ctx.scenarios / (std::string(name) + ".yaml"), name, mode, std::nullopt});
+  const std::vector<Row> rows = run_jobs(jobs, ctx);
+  Section s{"trajectories", "Fixed frame rates vs adaptive integration", "", {}, {}};
+  s.text =
+      "The paper's two flights with a Livox Horizon: four revolutions of a 1.5 m circle near the arena wall "
+      "(config/scenarios/arena_circle.yaml) and the open-area flight from 2 to 17 m with speed changes "
+      "(config/scenarios/hall_open_area.yaml), tracked with the same extraction at fixed frame rates and with "
+      "adaptive integration. Persistence is the fraction of time with a non-lost estimate within 0.3 m.";
+  s.tables.push_back(metrics_table(rows, ctx.out / "trajectories.csv"));
+  s.figures = {error_figure(rows, "arena_circle", ctx.out), error_figure(rows, "hall_open_area", ctx.out)};
+  return s;
+}
+
+/// The same two flights with other sensors (adaptive).
+Section sensors(const Context& ctx) {
+  std::vector<Job> jobs;
+  for (const char* name : {"arena_circle", "hall_open_area"})
+    for (SensorModel m : {SensorModel::horizon, SensorModel::avia, SensorModel::mid40, SensorModel::mid360})
+      jobs.push_back({ctx.scenarios / (std::string(name) + ".yaml"), name, ctx.mode, m});
+  const std::vector<Row> rows = run_jobs(jobs, ctx);
+  Section s{"sensors", "The same flights with other sensors", "", {}, {}};
+  s.text = "The circle and open-area flights with the Horizon replaced by an Avia, a Mid-40 and a Mid-360 at the same "
+           "pose (adaptive integration).";
+  s.tables.push_back(metrics_table(rows, ctx.out / "sensors.csv"));
+  return s;
+}
+
+/// Every replay of a real motion-capture flight (SCENARIOS/real), per sensor, with a summary.
+Section real_flights(const Context& ctx) {
+  std::vector<Job> jobs;
+  for (const auto& f : scenario_files(ctx.scenarios / "real")) {
+    std::string flight = f.stem().string();
+    for (const char* prefix : {"horizon_", "mid360_"})
+      if (flight.rfind(prefix, 0) == 0) flight = flight.substr(std::string(prefix).size());
+    jobs.push_back({f, flight, ctx.mode, std::nullopt});
+  }
+  std::vector<Row> rows = run_jobs(jobs, ctx);
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const Row& a, const Row& b) { return std::tie(a.sensor, a.flight) < std::tie(b.sensor, b.flight); });
+  Section s{"real-flights", "Real motion-capture flights replayed", "", {}, {}};
+  s.text =
+      "The eight motion-capture flights of the shared data (DJI Tello, Autel EVO-class and Holybro X500-class "
+      "drones) replayed in the simulator for a Livox Avia at the dataset's lidar position, a Horizon beside the "
+      "flight area (turning to keep the MAV in view) and a Mid-360 inside it (config/scenarios/real). Ground-truth "
+      "gaps of the motion capture are excluded from the metrics.";
+  std::map<std::string, std::vector<const Row*>> by_sensor;
+  for (const Row& r : rows) by_sensor[r.sensor].push_back(&r);
+  Table summary{{"sensor", "flights", "mean ATE RMSE (cm)", "worst ATE RMSE (cm)", "worst persistence",
+                 "flights with persistence >= 0.99 and RMSE <= 5 cm"},
+                {}};
+  for (const auto& [sensor, list] : by_sensor) {
+    double sum = 0, worst = 0, worst_p = 1;
+    int good = 0;
+    for (const Row* r : list) {
+      sum += r->metrics.ate_rmse_m;
+      worst = std::max(worst, r->metrics.ate_rmse_m);
+      worst_p = std::min(worst_p, r->metrics.persistence);
+      good += r->metrics.persistence >= 0.99 && r->metrics.ate_rmse_m <= 0.05;
+    }
+    summary.rows.push_back({sensor, std::to_string(list.size()), fmt::format("{:.1f}", 100 * sum / list.size()),
+                            fmt::format("{:.1f}", 100 * worst), fmt::format("{:.3f}", worst_p),
+                            fmt::format("{} of {}", good, list.size())});
+  }
+  s.tables = {summary, metrics_table(rows, ctx.out / "real_flights.csv")};
+  return s;
 }
 
 }  // namespace
@@ -221,45 +355,42 @@ void add_experiment(CLI::App& app) {
     int jobs = 0;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("experiment", "Run an experiment and write its tables");
+  CLI::App* cmd = app.add_subcommand("experiment", "Run the experiments; tables, figures and DIR/report.html");
   cmd->add_option("name", args->name,
-                  "real-flights: every replay of a real flight (SCENARIOS/real), per sensor; "
-                  "fixed-vs-adaptive: the paper's circle and open-area flights at every fixed frequency and adaptive; "
-                  "density: points on the MAV vs distance and integration time, per sensor; "
-                  "speed: distance between consecutive detections vs MAV speed per fixed frame rate")
+                  "density | speed | trajectories | sensors | real-flights | all (see docs/RESULTS.md)")
       ->required()
-      ->check(CLI::IsMember({"real-flights", "fixed-vs-adaptive", "density", "speed"}));
+      ->check(CLI::IsMember({"density", "speed", "trajectories", "sensors", "real-flights", "all"}));
   cmd->add_option("--out", args->out, "Output directory")->required();
   cmd->add_option("--config", args->config, "Tracker configuration (YAML)");
-  cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ (real-flights)");
+  cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ (sensors, real-flights)");
   cmd->add_option("--scenarios", args->scenarios, "Scenario folder (default config/scenarios)");
   cmd->add_option("--jobs", args->jobs, "Parallel runs (default: all cores)");
   cmd->callback([args] {
-    const TrackerConfig cfg = make_config(args->config, "");
-    make_config(args->config, args->mode);  // validates --mode early
-    const std::filesystem::path out(args->out), dir(args->scenarios);
-    make_output_dir(out);
-    const int threads = args->jobs > 0 ? args->jobs : static_cast<int>(std::thread::hardware_concurrency());
-    if (args->name == "density") return run_density(out, threads);
-    if (args->name == "speed") return run_speed(out, threads);
-    std::vector<Job> jobs;
-    if (args->name == "real-flights") {
-      for (const auto& f : scenario_files(dir / "real")) {
-        std::string flight = f.stem().string();
-        for (const char* prefix : {"horizon_", "mid360_"})
-          if (flight.rfind(prefix, 0) == 0) flight = flight.substr(std::string(prefix).size());
-        jobs.push_back({f, flight, args->mode});
-      }
-    } else {
-      for (const char* name : {"arena_circle", "hall_open_area"})
-        for (const char* mode : {"fixed:1", "fixed:2", "fixed:5", "fixed:10", "fixed:20", "fixed:50", "fixed:100", "adaptive"})
-          jobs.push_back({dir / (std::string(name) + ".yaml"), name, mode});
+    Context ctx;
+    ctx.config = make_config(args->config, "");
+    make_config(args->config, args->mode);  // validates --mode before anything runs
+    ctx.mode = args->mode;
+    ctx.out = args->out;
+    ctx.scenarios = args->scenarios;
+    ctx.threads = args->jobs > 0 ? args->jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    make_output_dir(ctx.out);
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, ctx.threads);
+    const std::vector<std::pair<std::string, Section (*)(const Context&)>> all{{"density", density},
+                                                                                {"speed", speed},
+                                                                                {"trajectories", trajectories},
+                                                                                {"sensors", sensors},
+                                                                                {"real-flights", real_flights}};
+    std::vector<Section> sections;
+    for (const auto& [name, run] : all) {
+      if (args->name != "all" && args->name != name) continue;
+      sections.push_back(run(ctx));
+      // Markdown tables next to the figures, for docs/RESULTS.md.
+      std::ofstream md(ctx.out / (name + ".md"));
+      for (const Table& t : sections.back().tables) md << t.markdown() << "\n";
+      for (const Table& t : sections.back().tables) fmt::print("\n{}", t.markdown());
     }
-    std::vector<Row> rows = run_jobs(jobs, cfg, threads);
-    std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
-      return std::tie(a.sensor, a.flight) < std::tie(b.sensor, b.flight);
-    });
-    write_tables(rows, out, args->name == "real-flights" ? "real_flights" : "fixed_vs_adaptive");
+    write_report(ctx.out, sections, fmt::format("mavtrack experiment {} --out {}", args->name, args->out));
+    fmt::print("\nWrote {}/report.html\n", ctx.out.string());
   });
 }
 
