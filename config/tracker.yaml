@@ -35,8 +35,9 @@ streams:
 extraction:
   gate_sigma: 3.0                # gate: 3 position sigmas + half diagonal + margin
   gate_margin: 0.05              # m
-  gate_max_radius: 1.0           # m; also the search radius while lost
-  min_cluster_points: 2          # fewest points a frame may be accepted with (far away)
+  gate_max_radius: 1.0           # m; gate cap while tracking
+  min_cluster_points: 1          # fewest points a frame may be accepted with (far away; covariance = whole MAV)
+  nis_gate: 16.27                # innovation test, chi-square 3 dof at 99.9 %
   motion_compensation: true      # points moved to the frame's mean time with the velocity
   surface_bias_correction: true  # centroid shifted by the hidden half depth along the line of sight
   ground_margin_sigma: 3.0       # ground removal margin in ground-point z-noise sigmas (>= 1 cm)
@@ -52,6 +53,8 @@ track:
   coast_after_s: 0.25            # tracking -> coasting without a measurement for this long
   lost_after_s: 1.0              # -> lost without a measurement for this long ...
   lost_pos_sigma: 0.33           # ... or when the position sigma exceeds this (3 sigma = gate cap)
+  max_speed: 8.0                 # m/s, DJI Tello top speed: bounds the search region of a lost track
+  max_accel: 5.0                 # m/s^2, ~0.5 g: the search region also holds 0.5 a t^2 around the prediction
 
 validator:
   voxel_size: 0.1

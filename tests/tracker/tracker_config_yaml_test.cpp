@@ -43,6 +43,9 @@ TEST(TrackerConfigYaml, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(f.gate_margin, d.gate_margin);
   EXPECT_EQ(f.gate_max_radius, d.gate_max_radius);
   EXPECT_EQ(f.min_cluster_points, d.min_cluster_points);
+  EXPECT_EQ(f.nis_gate, d.nis_gate);
+  EXPECT_EQ(f.max_speed, d.max_speed);
+  EXPECT_EQ(f.max_accel, d.max_accel);
   EXPECT_EQ(f.motion_compensation, d.motion_compensation);
   EXPECT_EQ(f.surface_bias_correction, d.surface_bias_correction);
   EXPECT_EQ(f.ground_margin_sigma, d.ground_margin_sigma);

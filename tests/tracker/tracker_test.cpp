@@ -275,6 +275,74 @@ TEST(Tracker, ReversalsAboveTheGroundKeepTheGroundBelow) {
   EXPECT_GE(r.metrics.persistence, 0.99);
 }
 
+// The MAV is hidden for 2 s while it turns away from the line it was flying: the constant-
+// velocity prediction runs off, and only a search region that grows with the time since the last
+// fix (and holds a manoeuvre) finds it again, after which the filter restarts on it.
+TEST(Tracker, ReacquiredAfterATwoSecondOcclusionWithATurn) {
+  const Scenario sc = make_scenario(make_waypoints({{3, -2, 0}, {4, 0, 0}, {3, 1.5, 0.3}, {2.5, 1.5, 0.3}}, {1.5}));
+  auto chunks = record(sc);
+  const TimeNs from = s_to_ns(1.0), to = s_to_ns(3.0);
+  for (PointChunk& c : chunks)
+    for (Point& p : c.points)
+      if (p.t >= from && p.t < to) p.xyz.setZero();
+  const FlightRun r = fly(sc, TrackerConfig{}, chunks);
+  bool lost = false;
+  double reacquired = -1;
+  for (const Estimate& e : r.estimates) {
+    lost = lost || e.status == TrackStatus::lost;
+    if (lost && reacquired < 0 && e.status == TrackStatus::tracking && e.t > to) reacquired = ns_to_s(e.t);
+  }
+  EXPECT_TRUE(lost);
+  ASSERT_GT(reacquired, 0);
+  std::vector<TrackSample> track;
+  for (const Estimate& e : r.estimates) track.push_back({e.t, e.p, e.v, e.status == TrackStatus::lost});
+  const Metrics m = score_track(track, sc.target.trajectory, 3.5, sc.duration);
+  std::printf("2 s occlusion with a turn: reacquired at %.2f s, after 3.5 s ATE RMSE %.4f m persistence %.4f\n",
+              reacquired, m.ate_rmse_m, m.persistence);
+  EXPECT_LT(reacquired, 3.5);
+  EXPECT_GE(m.persistence, 0.99);
+  EXPECT_LE(m.ate_rmse_m, 0.05);
+}
+
+// A 0.5 x 0.5 x 0.3 m drone at 6-7 m seen by an Avia, whose rosette covers only part of it in a
+// short frame: the span-centre, the measurement covariance from the covered extent and the
+// diagonal-sized cluster window keep it at a few centimetres.
+TEST(Tracker, LargeBoxTargetWithTheAviaRosette) {
+  Scenario sc = make_scenario(make_circle({6, 0, 0.5}, 1.0, 1.0, 0.5));
+  sc.sensor.model = SensorModel::avia;
+  sc.target.shape = make_box_shape({0.5, 0.5, 0.3}, 0.3);
+  TrackerConfig cfg;
+  cfg.sensor = SensorModel::avia;
+  cfg.target_size = sc.target.shape.extents();
+  cfg.target_fill = 1.0;
+  const FlightRun r = fly(sc, cfg);
+  report("large box @6 m avia", r);
+  EXPECT_LE(r.metrics.ate_rmse_m, 0.05);
+  EXPECT_GE(r.metrics.persistence, 0.99);
+}
+
+// A dark Tello (reflectivity 0.1) hovering 13 m from an Avia returns a point or two per frame:
+// single points still update the filter (with the whole MAV as their uncertainty), so the track
+// is neither lost nor wanders.
+TEST(Tracker, SparseFarTargetIsUpdatedBySinglePoints) {
+  Scenario sc = make_scenario(hover({12.5, 3.0, 0.0}, 4.0));
+  sc.sensor.model = SensorModel::avia;
+  sc.target.shape = make_tello_shape(0.1);
+  TrackerConfig cfg;
+  cfg.sensor = SensorModel::avia;
+  const FlightRun r = fly(sc, cfg);
+  report("sparse tello @13 m", r);
+  int single = 0, fused = 0;
+  for (const Estimate& e : r.estimates) {
+    single += e.points == 1;
+    fused += e.points > 0;
+  }
+  std::printf("sparse tello @13 m: %d frames fused, %d of them with one point\n", fused, single);
+  EXPECT_GT(single, 0);
+  EXPECT_LE(r.metrics.ate_rmse_m, 0.08);
+  EXPECT_GE(r.metrics.persistence, 0.95);
+}
+
 TEST(Tracker, SkipsNoReturnsAndNonFinitePoints) {
   TrackerConfig cfg;
   Tracker tracker(cfg);

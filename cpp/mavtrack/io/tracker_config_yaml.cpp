@@ -189,13 +189,14 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                   });
           } else if (key == "extraction") {
             r.map(n, path,
-                  {"gate_sigma", "gate_margin", "gate_max_radius", "min_cluster_points", "motion_compensation",
-                   "surface_bias_correction", "ground_margin_sigma"},
+                  {"gate_sigma", "gate_margin", "gate_max_radius", "min_cluster_points", "nis_gate",
+                   "motion_compensation", "surface_bias_correction", "ground_margin_sigma"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
                     if (k == "gate_sigma") c.gate_sigma = r.positive(v, p);
                     if (k == "gate_margin") c.gate_margin = r.non_negative(v, p);
                     if (k == "gate_max_radius") c.gate_max_radius = r.positive(v, p);
                     if (k == "min_cluster_points") c.min_cluster_points = r.count(v, p);
+                    if (k == "nis_gate") c.nis_gate = r.positive(v, p);
                     if (k == "motion_compensation") c.motion_compensation = r.boolean(v, p);
                     if (k == "surface_bias_correction") c.surface_bias_correction = r.boolean(v, p);
                     if (k == "ground_margin_sigma") c.ground_margin_sigma = r.non_negative(v, p);
@@ -210,11 +211,13 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                     if (k == "initial_vel_sigma") c.initial_vel_sigma = r.positive(v, p);
                   });
           } else if (key == "track") {
-            r.map(n, path, {"coast_after_s", "lost_after_s", "lost_pos_sigma"},
+            r.map(n, path, {"coast_after_s", "lost_after_s", "lost_pos_sigma", "max_speed", "max_accel"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
                     if (k == "coast_after_s") c.coast_after_s = r.positive(v, p);
                     if (k == "lost_after_s") c.lost_after_s = r.positive(v, p);
                     if (k == "lost_pos_sigma") c.lost_pos_sigma = r.positive(v, p);
+                    if (k == "max_speed") c.max_speed = r.positive(v, p);
+                    if (k == "max_accel") c.max_accel = r.positive(v, p);
                   });
             if (c.coast_after_s > c.lost_after_s) r.fail(n, path, "coast_after_s exceeds lost_after_s");
           } else if (key == "validator") {

@@ -10,6 +10,8 @@ namespace {
 constexpr int kMeanShiftIterations = 4;
 constexpr int kYawSamples = 16;
 constexpr std::size_t kMinGroundSamples = 12;
+// Clusters looked at by one reacquisition search (bounds its cost in clutter).
+constexpr int kMaxCandidates = 24;
 }  // namespace
 
 double visible_surface_offset(const Eigen::Vector3d& size, const Eigen::Vector3d& los) {
@@ -29,8 +31,7 @@ double visible_surface_offset(const Eigen::Vector3d& size, const Eigen::Vector3d
   return sum / kYawSamples;
 }
 
-Extractor::Extractor(const TrackerConfig& config)
-    : config_(&config), cluster_radius_(0.5 * config.target_size.norm()) {}
+Extractor::Extractor(const TrackerConfig& config) : config_(&config), cluster_radius_(config.target_size.norm()) {}
 
 const Extraction& Extractor::extract(std::span<const WorldPoint> points, const ExtractionInput& in) {
   Extraction& r = result_;
@@ -57,7 +58,7 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
   for (const Gated& g : gated_)
     if (g.p.squaredNorm() < seed->p.squaredNorm()) seed = &g;
 
-  // Mean shift with the MAV's half diagonal plus 3 sigma of point noise: converges onto the
+  // Mean shift with the MAV's diagonal plus 3 sigma of point noise: converges onto the
   // MAV's points and ignores clutter farther than one MAV size.
   double radius = cluster_radius_ + 3.0 * in.point_sigma;
   if (!config_->motion_compensation) {
@@ -67,6 +68,12 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
   }
   const double rc2 = radius * radius;
   Eigen::Vector3d c = seed->p;
+  if (mean_shift(c, rc2) == 0) return r;
+  finalize(c, rc2, in.p_pred, in.v, in.t_ref, config_->motion_compensation, in.sensor_origin);
+  return r;
+}
+
+int Extractor::mean_shift(Eigen::Vector3d& c, double rc2) const {
   int n = 0;
   for (int it = 0; it < kMeanShiftIterations; ++it) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -82,13 +89,17 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     c = next;
     if (converged) break;
   }
-  if (n == 0) return r;
+  return n;
+}
 
+void Extractor::finalize(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base, const Eigen::Vector3d& v,
+                         TimeNs t_ref, bool compensated, const Eigen::Vector3d& sensor_origin) {
+  Extraction& r = result_;
   // Final cluster statistics around the converged centre.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
   double t_sum = 0;
-  n = 0;
+  int n = 0;
   const TimeNs t0 = gated_.front().t;
   for (const Gated& g : gated_)
     if ((g.p - c).squaredNorm() <= rc2) {
@@ -97,21 +108,111 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
       t_sum += static_cast<double>(g.t - t0);
       ++n;
     }
+  if (n == 0) return;
   mean /= n;
   r.points = n;
   r.spread = second / n - mean * mean.transpose();
   r.t_mean = t0 + static_cast<TimeNs>(std::llround(t_sum / n));
   // Back to world coordinates at the cluster's mean time (compensated points sit on the
   // prediction's path; the path at t_mean is the reference for the whole cluster).
-  const double dt_mean = ns_to_s(r.t_mean - in.t_ref);
-  r.centroid =
-      in.p_pred + mean + (config_->motion_compensation ? Eigen::Vector3d(in.v * dt_mean) : Eigen::Vector3d::Zero());
+  const double dt_mean = ns_to_s(r.t_mean - t_ref);
+  r.centroid = base + mean + (compensated ? Eigen::Vector3d(v * dt_mean) : Eigen::Vector3d::Zero());
+  // Line-of-sight frame: a short frame of a Livox pattern may cover only part of a large MAV, so
+  // the tracker needs the covered extent across the line of sight to know how far off the
+  // centroid of the covered part may be.
+  const Eigen::Vector3d los = (r.centroid - sensor_origin).normalized();
+  Eigen::Vector3d h = Eigen::Vector3d::UnitZ().cross(los);
+  h = h.norm() > 1e-6 ? Eigen::Vector3d(h.normalized()) : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d u = los.cross(h);
+  r.los_basis.col(0) = los;
+  r.los_basis.col(1) = h;
+  r.los_basis.col(2) = u;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Gated& g : gated_)
+    if ((g.p - c).squaredNorm() <= rc2) {
+      const Eigen::Vector3d q = r.los_basis.transpose() * g.p;
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  r.extent = hi - lo;
+  // Across the line of sight the MAV's centre is the middle of the covered span, not the
+  // centroid: a Livox rosette samples a large MAV unevenly even over 0.2 s (the centroid of a
+  // 0.5 m box wanders by +-0.15 m), while the span's ends are its edges whenever it is covered.
+  // Only for a motion-compensated cloud: otherwise the span's ends are the smear's.
+  if (compensated) {
+    Eigen::Vector3d q = r.los_basis.transpose() * mean;
+    q.tail<2>() = 0.5 * (lo + hi).tail<2>();
+    r.centroid += r.los_basis * q - mean;
+  }
   if (config_->surface_bias_correction) {
-    const Eigen::Vector3d los = (r.centroid - in.sensor_origin).normalized();
     r.surface_offset = visible_surface_offset(config_->target_size, los);
     r.centroid += r.surface_offset * los;
   }
   r.found = true;
+}
+
+const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const ReacquireInput& in) {
+  Extraction& r = result_;
+  r = Extraction{};
+  gated_.clear();
+  const double r2 = in.radius * in.radius;
+  for (const WorldPoint& wp : points) {
+    const Eigen::Vector3d q = wp.p.cast<double>() - in.center;
+    if (q.squaredNorm() <= r2) gated_.push_back({q, wp.t});
+  }
+  r.gated = static_cast<int>(gated_.size());
+  if (gated_.empty()) return r;
+  assigned_.assign(gated_.size(), 0);
+  const double rc = cluster_radius_ + 3.0 * in.point_sigma;
+  const double rc2 = rc * rc, outer2 = 4.0 * rc2;
+  // The prediction's uncertainty plus the spread of the MAV's own points about its centre.
+  const double half_diag = 0.5 * cluster_radius_;
+  const Eigen::Matrix3d S = in.cov + (half_diag * half_diag / 3.0) * Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d S_inv = S.inverse();
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d best_c = Eigen::Vector3d::Zero();
+  int candidates = 0;
+  for (int k = 0; k < kMaxCandidates; ++k) {
+    // Seed: the unassigned point nearest the prediction, so the candidates come in order of
+    // distance and the cap drops only the farthest.
+    std::size_t seed = gated_.size();
+    double d2 = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < gated_.size(); ++i)
+      if (!assigned_[i] && gated_[i].p.squaredNorm() < d2) {
+        d2 = gated_[i].p.squaredNorm();
+        seed = i;
+      }
+    if (seed == gated_.size()) break;
+    assigned_[seed] = 1;
+    Eigen::Vector3d c = gated_[seed].p;
+    const int n = mean_shift(c, rc2);
+    int n_outer = 0;
+    for (std::size_t i = 0; i < gated_.size(); ++i) {
+      const double q2 = (gated_[i].p - c).squaredNorm();
+      if (q2 <= rc2) assigned_[i] = 1;
+      if (q2 <= outer2) ++n_outer;
+    }
+    // An isolated MAV has (almost) nothing in the shell out to twice its radius; a surface of
+    // the same point density has three times as many points there as inside.
+    const bool mav_sized = n_outer - n <= std::max(1, n / 2);
+    int needed = in.min_points;
+    if (in.density) {
+      const double d = (in.center + c - in.sensor_origin).norm();
+      const double expected = in.density->expected_points(d, in.integration_s, 0.0);
+      needed = std::max(in.min_points, static_cast<int>(std::ceil(0.25 * expected)));
+    }
+    if (n < needed || !mav_sized) continue;
+    ++candidates;
+    const double m = c.dot(S_inv * c);
+    if (m > in.max_mahalanobis) continue;  // the motion model cannot explain it
+    if (m < best) {
+      best = m;
+      best_c = c;
+    }
+  }
+  r.candidates = candidates;
+  if (candidates == 0) return r;
+  finalize(best_c, rc2, in.center, Eigen::Vector3d::Zero(), 0, false, in.sensor_origin);
   return r;
 }
 

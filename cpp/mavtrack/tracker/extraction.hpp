@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mavtrack/core/point.hpp"
+#include "mavtrack/tracker/density_model.hpp"
 #include "mavtrack/tracker/tracker_config.hpp"
 #include "mavtrack/tracker/trajectory_validator.hpp"
 
@@ -33,6 +34,28 @@ struct Extraction {
   int gated = 0;                                       ///< points inside the gate
   Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();    ///< sample covariance of the cluster (m^2)
   double surface_offset = 0;                           ///< bias correction applied (m)
+  /// Columns: the line of sight and two directions across it (horizontal, then up-ish), world.
+  Eigen::Matrix3d los_basis = Eigen::Matrix3d::Identity();
+  /// Extent of the cluster's points along each column of los_basis (max - min, m).
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();
+  int candidates = 0;  ///< MAV-sized clusters considered (reacquisition only)
+};
+
+/// A search for the MAV without a trusted prediction (the track is lost).
+struct ReacquireInput {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();   ///< predicted position (world)
+  double radius = 1.0;                                ///< search radius (m)
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Identity();  ///< predicted position covariance (m^2)
+  Eigen::Vector3d sensor_origin = Eigen::Vector3d::Zero();
+  double point_sigma = 0.02;
+  /// A candidate needs min(stream_min_points, max(min_points, half the count `density` expects at
+  /// its own range over integration_s)): a MAV 1 m from the sensor returns hundreds of points,
+  /// so two points there are clutter.
+  int min_points = 2;
+  int stream_min_points = 4;
+  const DensityModel* density = nullptr;
+  double integration_s = 0.05;
+  double max_mahalanobis = 16.27;  ///< squared, against cov + the MAV's own spread
 };
 
 /// Offset (m) of the centroid of the visible surface of a box of full size `size` from its
@@ -46,15 +69,29 @@ class Extractor {
   /// Extracts the MAV from `points` (time-ordered, ground already removed). Reuses internal
   /// buffers: no allocation once they have grown to the largest frame.
   const Extraction& extract(std::span<const WorldPoint> points, const ExtractionInput& in);
+  /// Finds the MAV among every cluster of the search region: clusters no bigger than the MAV
+  /// (points that continue beyond twice its radius belong to a wall or a person) with at least
+  /// min_points, the one with the smallest Mahalanobis distance from the prediction wins.
+  const Extraction& reacquire(std::span<const WorldPoint> points, const ReacquireInput& in);
 
  private:
   struct Gated {
     Eigen::Vector3d p;  // motion-compensated (when enabled) relative to the prediction's path
     TimeNs t;
   };
+  // Mean shift from `c` over the gated points with window radius sqrt(rc2); returns the count.
+  int mean_shift(Eigen::Vector3d& c, double rc2) const;
+  // Fills result_ from the gated points within sqrt(rc2) of c (relative to `origin_rel`).
+  void finalize(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base, const Eigen::Vector3d& v,
+                TimeNs t_ref, bool compensated, const Eigen::Vector3d& sensor_origin);
+
   const TrackerConfig* config_;
-  double cluster_radius_;  // target half diagonal
+  // Mean-shift window: the target's full diagonal. The window sits on the centroid of the visible
+  // side, not on the centre; a half diagonal would clip the far ends of an obliquely seen side
+  // face and pull a large MAV's centroid sideways.
+  double cluster_radius_;
   std::vector<Gated> gated_;
+  std::vector<char> assigned_;
   Extraction result_;
 };
 

@@ -52,6 +52,8 @@ void Tracker::initialize(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::
   status_ = TrackStatus::tracking;
   stale_ = false;
   last_measurement_t_ = t;
+  fix_gate_ = config_.gate_sigma * std::sqrt(3.0) * config_.initial_pos_sigma + 0.5 * config_.target_size.norm() +
+              config_.gate_margin;
   track_confidence_ = 0.5;
   buffer_.clear();
   begin_ = 0;
@@ -115,19 +117,61 @@ double Tracker::point_sigma(double distance) const {
 }
 
 double Tracker::gate_radius(const KalmanState& pred, double integration_s) const {
-  if (status_ == TrackStatus::lost) return config_.gate_max_radius;
   // sqrt(trace) bounds the largest sigma from above and is cheap.
   const double sp = std::sqrt(pred.P.topLeftCorner<3, 3>().trace());
   const double sv = std::sqrt(pred.P.bottomRightCorner<3, 3>().trace());
   const double r =
       config_.gate_sigma * (sp + 0.5 * integration_s * sv) + 0.5 * config_.target_size.norm() + config_.gate_margin;
-  return std::min(r, config_.gate_max_radius);
+  if (status_ == TrackStatus::tracking) return std::min(r, config_.gate_max_radius);
+  // Coasting or lost: the white-noise covariance underrates a sustained manoeuvre over a long
+  // gap, so the region also holds any deviation from the prediction by an acceleration up to
+  // max_accel; it cannot have flown farther than its top speed allows since the last fix.
+  const double since = std::max(0.0, ns_to_s(pred.t - last_measurement_t_)) + integration_s;
+  return std::min(r + manoeuvre(since), fix_gate_ + config_.max_speed * since);
+}
+
+Eigen::Vector3d Tracker::above_ground(Eigen::Vector3d p) const {
+  // A prediction coasting downwards must not take the search below the ground, where the ground
+  // cut would no longer apply and ground points would be searched for the MAV.
+  if (const auto g = ground_height()) p.z() = std::max(p.z(), *g + 0.5 * config_.target_size.z());
+  return p;
+}
+
+double Tracker::manoeuvre(double since) const { return 0.5 * config_.max_accel * since * since; }
+
+Eigen::Matrix3d Tracker::measurement_covariance(const Extraction& ex, double distance) const {
+  // In the line-of-sight frame (depth, across horizontally, across upwards). Per axis: the larger
+  // of the cluster's own spread and the spread of points uniformly covering the MAV's projected
+  // extent (a few points cannot estimate their own spread), plus per-point noise, over n. Across
+  // the line of sight a short frame of a Livox pattern may cover only part of the MAV: the centre
+  // then lies anywhere within the uncovered part, uniformly: (W - covered)^2 / 12. One point has
+  // the whole MAV as its uncertainty.
+  const Eigen::Vector3d& sz = config_.target_size;
+  const Eigen::Vector3d los = ex.los_basis.col(0);
+  const double cos_e = std::hypot(los.x(), los.y()), sin_e = std::abs(los.z());
+  const double diag_h = std::hypot(sz.x(), sz.y());  // widest horizontal outline over the yaw
+  const double foot = distance * deg_to_rad(std::max(spec_->beam_div_h_deg, spec_->beam_div_v_deg));
+  const Eigen::Vector3d W(diag_h * cos_e + sz.z() * sin_e + foot, diag_h + foot,
+                          sz.z() * cos_e + diag_h * sin_e + foot);
+  const double n = ex.points;
+  const double sp = point_sigma(distance);
+  Eigen::Vector3d var;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d e = ex.los_basis.col(k);
+    const double spread = e.dot(ex.spread * e);
+    var[k] = (std::max(spread, W[k] * W[k] / 12.0) + sp * sp) / n;
+    // n uniform samples of a width W span W (n - 1) / (n + 1) on average, a shortfall the first
+    // term already holds; only coverage missing beyond it is the pattern's.
+    if (k > 0) var[k] += std::pow(std::max(W[k] * (n - 1) / (n + 1) - ex.extent[k], 0.0), 2) / 12.0;
+  }
+  return ex.los_basis * var.asDiagonal() * ex.los_basis.transpose() +
+         config_.measurement_floor * config_.measurement_floor * Eigen::Matrix3d::Identity();
 }
 
 void Tracker::refresh_reference(TimeNs t) {
   const KalmanState pred = kf_.predict(t);
   ref_t_ = t;
-  ref_p_ = pred.p();
+  ref_p_ = above_ground(pred.p());
   ref_v_ = pred.v();
   double longest = 0;
   for (const Stream& s : streams_) longest = std::max(longest, s.integration_s);
@@ -250,12 +294,24 @@ void Tracker::insert_slice(std::span<const Point> pts) {
   const double ground_cut = ground && *ground < cw.z() - half_h + ground_margin_
                                 ? *ground + ground_margin_
                                 : -std::numeric_limits<double>::infinity();
+  // A wide search region (lost track) reaches ground nearer the sensor, where steeper rays give
+  // its points more z noise than at the MAV: below `coarse_top` the margin is computed for the
+  // point's own ray.
+  const double sr = config_.range_noise.value_or(spec_->range_noise), sa = deg_to_rad(spec_->angular_noise_deg);
+  const double coarse_top =
+      std::isfinite(ground_cut)
+          ? *ground + std::max(config_.ground_margin_sigma * std::hypot(sr, sa * (cs.norm() + r)), ground_margin_)
+          : ground_cut;
+  const double drop_z = origin.z() - (ground ? *ground : 0.0);
+  const float blind2 = static_cast<float>(spec_->min_range * spec_->min_range);
   any_point_ = true;
   for (const Point& pt : pts) {
     if (pt.t < last_point_t_) continue;  // out of order: the windows before it are closed
     last_point_t_ = pt.t;
     if (!((pt.xyz - cs).squaredNorm() < r2)) continue;  // also rejects NaN and Inf
     if (pt.is_no_return()) continue;
+    // The data sheet's blind zone: nothing nearer is a measurement of the MAV (or of anything).
+    if (pt.xyz.squaredNorm() < blind2) continue;
     Eigen::Vector3f pw;
     if (turning) {
       const Eigen::Matrix3d R =
@@ -267,6 +323,12 @@ void Tracker::insert_slice(std::span<const Point> pts) {
     const double dx = pw.x() - cw.x(), dy = pw.y() - cw.y();
     if (sample_ground && dx * dx + dy * dy >= in2 && pw.z() < sample_top) ground_.add(pt.t, pw.z());
     if (pw.z() < ground_cut) continue;
+    if (pw.z() < coarse_top) {
+      const double range = std::max(static_cast<double>((pw - of).norm()), 1e-3);
+      const double sin_e = std::clamp(drop_z / range, 0.0, 1.0), cos_e = std::sqrt(1.0 - sin_e * sin_e);
+      const double margin = std::max(config_.ground_margin_sigma * std::hypot(sr * sin_e, range * sa * cos_e), 0.01);
+      if (pw.z() < *ground + margin) continue;
+    }
     buffer_.push_back({pw, pt.t});
   }
 }
@@ -312,8 +374,11 @@ void Tracker::update_status(TimeNs t) {
     next = TrackStatus::coasting;
   if (next == TrackStatus::lost && status_ != TrackStatus::lost) fov_.reset();
   if (next == TrackStatus::lost && !stale_ && since > 2.0 * lost) {
-    // Lost for long: the velocity no longer predicts anything; search around the last position.
-    kf_.initialize(t, pred.p(), Eigen::Vector3d::Zero(), config_.lost_pos_sigma, config_.initial_vel_sigma);
+    // Lost for long: the velocity no longer predicts anything. The search centre stops where the
+    // prediction is, keeping the position uncertainty it has grown to (restarting it small
+    // would shrink the search region around a stale position).
+    kf_.initialize(t, above_ground(pred.p()), Eigen::Vector3d::Zero(), largest_sigma(pred.P.topLeftCorner<3, 3>()),
+                   config_.initial_vel_sigma);
     stale_ = true;
   }
   status_ = next;
@@ -328,49 +393,85 @@ void Tracker::run_frame(Stream& s) {
   const Eigen::Vector3d origin = config_.sensor_pose.position;
   const double distance = (pred.p() - origin).norm();
 
-  ExtractionInput in;
-  in.p_pred = pred.p();
-  in.v = pred.v();
-  in.t_ref = t_ref;
-  in.gate_radius = gate_radius(pred, s.integration_s);
-  in.sensor_origin = origin;
-  in.point_sigma = point_sigma(distance);
-  const Extraction& ex = extractor_.extract(pts, in);
-
+  const double half_diag = 0.5 * config_.target_size.norm();
   // Far away the stream's count may be unreachable; then half the expected count suffices.
-  const double expected = density_.expected_points(distance, s.integration_s, in.v.norm());
+  const double expected = density_.expected_points(distance, s.integration_s, pred.v().norm());
   const int required =
       std::min(s.min_points, std::max(config_.min_cluster_points, static_cast<int>(std::ceil(0.5 * expected))));
+  const bool searching = status_ == TrackStatus::lost;
+  const Extraction* exp = nullptr;
+  if (searching) {
+    // Lost: every MAV-sized cluster of the search region is a candidate. A single point in a
+    // region this large is too often clutter: at least two.
+    ReacquireInput rq;
+    rq.center = above_ground(pred.p());
+    rq.radius = gate_radius(pred, s.integration_s);
+    // The manoeuvre allowance counts as a 3-sigma spread in the candidates' Mahalanobis test.
+    const double man = manoeuvre(std::max(0.0, ns_to_s(t_ref - last_measurement_t_))) / config_.gate_sigma;
+    rq.cov = pred.P.topLeftCorner<3, 3>() + man * man * Eigen::Matrix3d::Identity();
+    rq.sensor_origin = origin;
+    rq.point_sigma = point_sigma(distance);
+    rq.min_points = 2;
+    rq.stream_min_points = s.min_points;
+    rq.density = &density_;
+    rq.integration_s = s.integration_s;
+    rq.max_mahalanobis = config_.nis_gate;
+    exp = &extractor_.reacquire(pts, rq);
+  } else {
+    ExtractionInput in;
+    in.p_pred = pred.p();
+    in.v = pred.v();
+    in.t_ref = t_ref;
+    in.gate_radius = gate_radius(pred, s.integration_s);
+    in.sensor_origin = origin;
+    in.point_sigma = point_sigma(distance);
+    exp = &extractor_.extract(pts, in);
+    // MF is the persistent, accurate stream: a dense frame that still covers only part of a
+    // large MAV across the line of sight (the rosette's petals sweep over it) is widened to the
+    // longest MF window, which usually covers all of it.
+    const double w_min = std::min(config_.target_size.x(), config_.target_size.y());
+    if (s.id == StreamId::mf && config_.mode == TrackerMode::adaptive && exp->found && exp->points >= s.min_points &&
+        exp->extent[1] < w_min && s.integration_s < config_.mf.max_integration_s) {
+      const TimeNs wide_from = to - s_to_ns(config_.mf.max_integration_s);
+      in.t_ref = wide_from + (to - wide_from) / 2;
+      const KalmanState wide = kf_.predict(in.t_ref);
+      in.p_pred = wide.p();
+      in.v = wide.v();
+      in.gate_radius = gate_radius(wide, config_.mf.max_integration_s);
+      exp = &extractor_.extract(window(wide_from, to), in);
+    }
+  }
+  const Extraction& ex = *exp;
+
   int used = 0;
-  if (ex.found && ex.points >= required) {
+  // A reacquired cluster has passed the count test for its own range already.
+  if (ex.found && (searching || ex.points >= required)) {
     PositionMeasurement m;
     m.t = ex.t_mean;
     m.z = ex.centroid;
-    // Centroid covariance: per axis the larger of the cluster's own spread and the spread of
-    // points sampled uniformly over the MAV's box grown by the beam footprint (a few points cannot
-    // estimate their own spread), plus per-point noise, over n; plus a floor for the shape error a
-    // centroid cannot average out.
-    const double n = ex.points;
-    const double sp = in.point_sigma;
-    const double foot = distance * deg_to_rad(std::max(spec_->beam_div_h_deg, spec_->beam_div_v_deg));
-    const double horiz = std::max(config_.target_size.x(), config_.target_size.y()) + foot;
-    const Eigen::Vector3d shape_var =
-        Eigen::Vector3d(horiz * horiz, horiz * horiz, std::pow(config_.target_size.z() + foot, 2)) / 12.0;
-    Eigen::Matrix3d S = ex.spread;
-    for (int k = 0; k < 3; ++k) S(k, k) = std::max(S(k, k), shape_var[k]);
-    m.R = (S + sp * sp * Eigen::Matrix3d::Identity()) / n +
-          config_.measurement_floor * config_.measurement_floor * Eigen::Matrix3d::Identity();
-    if (stale_) {
-      stale_ = false;
+    m.R = measurement_covariance(ex, distance);
+    // Innovation test against the prediction at the measurement's time.
+    const KalmanState at = kf_.predict(m.t);
+    const Eigen::Vector3d y = m.z - at.p();
+    const Eigen::Matrix3d S = at.P.topLeftCorner<3, 3>() + m.R;
+    const double nis = y.dot(S.ldlt().solve(y));
+    const bool consistent = nis <= config_.nis_gate;
+    if (searching && (stale_ || !consistent)) {
+      // A fix the motion model cannot explain (or no velocity left): restart the filter on it.
       kf_.initialize(m.t, m.z, Eigen::Vector3d::Zero(), std::sqrt(m.R.trace()), config_.initial_vel_sigma);
-      status_ = TrackStatus::tracking;
+      stale_ = false;
       used = ex.points;
-    } else if (kf_.update(m)) {
+    } else if (consistent && kf_.update(m)) {
+      stale_ = false;
       used = ex.points;
     }
     if (used > 0) {
       last_measurement_t_ = std::max(last_measurement_t_, m.t);
-      density_.observe(distance, s.integration_s, in.v.norm(), n);
+      status_ = TrackStatus::tracking;
+      const KalmanState post = kf_.predict(last_measurement_t_);
+      fix_gate_ =
+          config_.gate_sigma * std::sqrt(post.P.topLeftCorner<3, 3>().trace()) + half_diag + config_.gate_margin;
+      density_.observe(distance, s.integration_s, pred.v().norm(), ex.points);
     }
   }
   update_status(to);

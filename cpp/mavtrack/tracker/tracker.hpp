@@ -82,6 +82,9 @@ class Tracker {
   std::span<const WorldPoint> window(TimeNs from, TimeNs to) const;
   void trim_buffer(TimeNs t);
   double point_sigma(double distance) const;
+  double manoeuvre(double since) const;
+  Eigen::Vector3d above_ground(Eigen::Vector3d p) const;  // deviation by max_accel over `since` seconds (m)
+  Eigen::Matrix3d measurement_covariance(const Extraction& ex, double distance) const;
   TimeNs next_event() const;
 
   TrackerConfig config_;
@@ -116,6 +119,7 @@ class Tracker {
   std::vector<std::pair<TimeNs, double>> odometry_;
   std::vector<StateSample> history_;  // fused states for the LF validator
   TimeNs last_measurement_t_ = 0;
+  double fix_gate_ = 1.0;  // gate radius just after the last fused measurement (m)
   TrackStatus status_ = TrackStatus::lost;
   bool stale_ = false;  // lost for so long that the filter was restarted without velocity
   double track_confidence_ = 0.5;

@@ -56,13 +56,23 @@ struct TrackerConfig {
   double blur_fraction = 0.5;
 
   // --- extraction ---------------------------------------------------------------------------
-  double gate_sigma = 3.0;    ///< gate radius: this many position sigmas ...
-  double gate_margin = 0.05;  ///< ... plus the MAV's half diagonal, half the blur and this (m)
-  double gate_max_radius = 1.0;
+  double gate_sigma = 3.0;       ///< gate radius: this many position sigmas ...
+  double gate_margin = 0.05;     ///< ... plus the MAV's half diagonal, half the blur and this (m)
+  double gate_max_radius = 1.0;  ///< cap of the gate while tracking (m)
   /// A frame whose expected count is below its stream's min_points (far away) is still accepted
-  /// with half its expected count, but never with fewer points than this: two points in one
-  /// MAV-sized cluster inside a gate of a few sigma are rarely a chance alignment of clutter.
-  int min_cluster_points = 2;           ///< cap, also the reacquisition radius when lost (m)
+  /// with half its expected count, but never with fewer points than this. One point suffices: its
+  /// covariance spans the whole MAV, and the chi-square test on the innovation (nis_gate) rejects
+  /// clutter that the position gate lets through.
+  int min_cluster_points = 1;
+  /// Innovations whose normalised squared distance exceeds this are rejected (chi-square, 3 dof,
+  /// 99.9 %); while lost, a cluster beyond it restarts the filter instead.
+  double nis_gate = 16.27;
+  /// Fastest the MAV can fly (m/s; DJI Tello: 8 m/s). Bounds the search region of a lost track:
+  /// the gate at the last fix grown by this speed times the time since.
+  double max_speed = 8.0;
+  /// Hardest sustained acceleration of the MAV (m/s^2; about half a g for a small quadcopter).
+  /// While coasting or lost the search region also holds 0.5 max_accel t^2 around the prediction.
+  double max_accel = 5.0;
   bool motion_compensation = true;      ///< move points to the frame's mean time with the velocity
   bool surface_bias_correction = true;  ///< shift the centroid by the hidden half depth of the MAV
   /// Points closer than this to the ground (in units of the ground points' z noise, at least 1 cm)
