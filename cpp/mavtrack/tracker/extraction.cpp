@@ -201,7 +201,7 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
       const double expected = in.density->expected_points(d, in.integration_s, 0.0);
       needed = std::max(in.min_points, static_cast<int>(std::ceil(0.25 * expected)));
     }
-    if (n < needed || !mav_sized) continue;
+    if (n < needed || !mav_sized || in.center.z() + c.z() < in.min_z) continue;
     ++candidates;
     const double m = c.dot(S_inv * c);
     if (m > in.max_mahalanobis) continue;  // the motion model cannot explain it

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <span>
 #include <vector>
@@ -56,6 +57,9 @@ struct ReacquireInput {
   const DensityModel* density = nullptr;
   double integration_s = 0.05;
   double max_mahalanobis = 16.27;  ///< squared, against cov + the MAV's own spread
+  /// Lowest centroid height of a candidate (world z): a MAV resting on the ground has its
+  /// returns' centroid above half its height, the ground's leftover noise returns do not.
+  double min_z = -std::numeric_limits<double>::infinity();
 };
 
 /// Offset (m) of the centroid of the visible surface of a box of full size `size` from its

@@ -416,6 +416,7 @@ void Tracker::run_frame(Stream& s) {
     rq.density = &density_;
     rq.integration_s = s.integration_s;
     rq.max_mahalanobis = config_.nis_gate;
+    if (const auto g = ground_height()) rq.min_z = *g + 0.5 * config_.target_size.z();
     exp = &extractor_.reacquire(pts, rq);
   } else {
     ExtractionInput in;
