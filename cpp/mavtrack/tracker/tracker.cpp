@@ -360,7 +360,10 @@ void Tracker::trim_buffer(TimeNs t) {
 void Tracker::update_status(TimeNs t) {
   const KalmanState pred = kf_.predict(t);
   const double since = ns_to_s(t - last_measurement_t_);
-  const double sigma = std::sqrt(pred.P.topLeftCorner<3, 3>().trace() / 3.0);
+  // The manoeuvre allowance of the search region (a 3-sigma deviation) also counts here: a
+  // prediction coasting through a hard turn is off by far more than its white-noise sigma.
+  const double man = manoeuvre(since) / config_.gate_sigma;
+  const double sigma = std::sqrt(pred.P.topLeftCorner<3, 3>().trace() / 3.0 + man * man);
   double coast = config_.coast_after_s, lost = config_.lost_after_s;
   if (config_.mode == TrackerMode::fixed) {
     // One measurement per frame at best: the rules scale with the frame period.
@@ -456,7 +459,11 @@ void Tracker::run_frame(Stream& s) {
     const Eigen::Vector3d y = m.z - at.p();
     const Eigen::Matrix3d S = at.P.topLeftCorner<3, 3>() + m.R;
     const double nis = y.dot(S.ldlt().solve(y));
-    const bool consistent = nis <= config_.nis_gate;
+    // The innovation test guards single points (one return inside a gate of several sigma may be
+    // clutter) and the grown gates of coasting and lost tracks. While tracking, a cluster of MAV
+    // size in the capped gate is the MAV even when a manoeuvre has made the prediction
+    // overconfident; rejecting it would lose the track.
+    const bool consistent = nis <= config_.nis_gate || (status_ == TrackStatus::tracking && ex.points > 1);
     if (searching && (stale_ || !consistent)) {
       // A fix the motion model cannot explain (or no velocity left): restart the filter on it.
       kf_.initialize(m.t, m.z, Eigen::Vector3d::Zero(), std::sqrt(m.R.trace()), config_.initial_vel_sigma);
