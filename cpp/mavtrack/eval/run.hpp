@@ -54,8 +54,8 @@ struct EvalOptions {
 /// height over `base` (the user's configuration).
 TrackerConfig config_for_scenario(const Scenario& scenario, TrackerConfig base);
 
-/// Simulates `scenario`, tracks it (initialised with the true start position, as the paper
-/// assumes) and scores the track against the ground truth.
+/// Simulates `scenario`, tracks it (initialised with the true start position and velocity, as the
+/// paper assumes) and scores the track against the ground truth.
 EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const EvalOptions& options = {});
 
 /// Converts estimates to the samples the metrics score.
