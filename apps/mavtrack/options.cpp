@@ -110,7 +110,7 @@ void write_run_outputs(const EvalResult& r, const Scenario& scenario, const std:
 }
 
 void print_eval_table(const EvalResult& r, double duration_s) {
-  std::array<int, 3> per_stream{};
+  std::array<int, 3> per_stream{};  // hf, mf, lf (the LF stream validates, it emits no estimates)
   for (const Estimate& e : r.estimates)
     if (e.status != TrackStatus::lost) ++per_stream[static_cast<int>(e.stream)];
   int valid = 0;
@@ -120,9 +120,9 @@ void print_eval_table(const EvalResult& r, double duration_s) {
   fmt::print("  max error           {:8.3f} m\n", m.max_error_m);
   fmt::print("  persistence         {:8.3f}   (ground truth {:.1f} s, {} loss(es))\n", m.persistence,
              m.gt_duration_s, m.track_losses);
-  fmt::print("  estimates  HF {:.1f} Hz, MF {:.1f} Hz, LF {:.1f} Hz\n", per_stream[0] / duration_s,
-             per_stream[1] / duration_s, per_stream[2] / duration_s);
-  fmt::print("  validation          {}/{} windows passed\n", valid, r.validations.size());
+  fmt::print("  estimates           HF {:.1f} Hz, MF {:.1f} Hz\n", per_stream[0] / duration_s,
+             per_stream[1] / duration_s);
+  fmt::print("  LF validation       {}/{} windows passed\n", valid, r.validations.size());
   fmt::print("  points processed    {}  in {:.2f} s of tracker time ({:.1f} M points/s)\n",
              r.stats.points_processed, r.stats.processing_s,
              r.stats.processing_s > 0 ? 1e-6 * r.stats.points_processed / r.stats.processing_s : 0.0);
