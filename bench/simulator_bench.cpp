@@ -16,8 +16,8 @@ Scenario hall(SensorModel model, double duration) {
   s.sensor.pose.position = {0, 0, 0.45};
   s.sensor.pose.pitch = deg_to_rad(7);
   s.scene.ground_z = 0.0;
-  s.scene.boxes = {{{24, 0, 4}, {0.3, 30, 8}, 0, 0.6},   {{9, 7.5, 4}, {30, 0.3, 8}, 0, 0.6},
-                   {{9, -7.5, 4}, {30, 0.3, 8}, 0, 0.6}, {{8, 4.5, 3}, {0.4, 0.4, 6}, 0, 0.5},
+  s.scene.boxes = {{{24, 0, 4}, {0.3, 30, 8}, 0, 0.6},    {{9, 7.5, 4}, {30, 0.3, 8}, 0, 0.6},
+                   {{9, -7.5, 4}, {30, 0.3, 8}, 0, 0.6},  {{8, 4.5, 3}, {0.4, 0.4, 6}, 0, 0.5},
                    {{8, -4.5, 3}, {0.4, 0.4, 6}, 0, 0.5}, {{16, 4.5, 3}, {0.4, 0.4, 6}, 0, 0.5},
                    {{16, -4.5, 3}, {0.4, 0.4, 6}, 0, 0.5}};
   s.target.shape = make_tello_shape(0.1);
@@ -35,8 +35,8 @@ void BM_Simulate(benchmark::State& state, SensorModel model) {
     benchmark::DoNotOptimize(c.points.data());
   }
   state.SetItemsProcessed(points);
-  state.counters["realtime_x"] = benchmark::Counter(static_cast<double>(state.iterations()) * s.duration,
-                                                    benchmark::Counter::kIsRate);
+  state.counters["realtime_x"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * s.duration, benchmark::Counter::kIsRate);
 }
 
 }  // namespace

@@ -21,7 +21,8 @@ void add_eval(CLI::App& app) {
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ");
   cmd->add_option("--json", args->json, "Write the metrics to this JSON file")->required();
   cmd->add_option("--out", args->out, "Also write trajectory.tum, estimates.csv, ground_truth.tum and plots here");
-  cmd->add_option("--sensor", args->sensor, "Replace the scenario's sensor model (horizon, avia, mid40, mid70, mid360, tele15)");
+  cmd->add_option("--sensor", args->sensor,
+                  "Replace the scenario's sensor model (horizon, avia, mid40, mid70, mid360, tele15)");
   cmd->add_flag("--no-fov-control", args->no_fov_control, "Do not turn the robot to keep the MAV in view");
   cmd->callback([args] {
     const TrackerConfig cfg = make_config(args->config, args->mode);

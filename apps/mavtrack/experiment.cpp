@@ -279,7 +279,8 @@ std::string error_figure(const std::vector<Row>& rows, const std::string& flight
 Section trajectories(const Context& ctx) {
   std::vector<Job> jobs;
   for (const char* name : {"arena_circle", "hall_open_area"})
-    for (const char* mode : {"fixed:1", "fixed:2", "fixed:5", "fixed:10", "fixed:20", "fixed:50", "fixed:100", "adaptive"})
+    for (const char* mode :
+         {"fixed:1", "fixed:2", "fixed:5", "fixed:10", "fixed:20", "fixed:50", "fixed:100", "adaptive"})
       jobs.push_back({ctx.scenarios / (std::string(name) + ".yaml"), name, mode, std::nullopt});
   const std::vector<Row> rows = run_jobs(jobs, ctx);
   Section s{"trajectories", "Fixed frame rates vs adaptive integration", "", {}, {}};
@@ -301,8 +302,9 @@ Section sensors(const Context& ctx) {
       jobs.push_back({ctx.scenarios / (std::string(name) + ".yaml"), name, ctx.mode, m});
   const std::vector<Row> rows = run_jobs(jobs, ctx);
   Section s{"sensors", "The same flights with other sensors", "", {}, {}};
-  s.text = "The circle and open-area flights with the Horizon replaced by an Avia, a Mid-40 and a Mid-360 at the same "
-           "pose (adaptive integration).";
+  s.text =
+      "The circle and open-area flights with the Horizon replaced by an Avia, a Mid-40 and a Mid-360 at the same "
+      "pose (adaptive integration).";
   s.tables.push_back(metrics_table(rows, ctx.out / "sensors.csv"));
   return s;
 }
@@ -317,8 +319,9 @@ Section real_flights(const Context& ctx) {
     jobs.push_back({f, flight, ctx.mode, std::nullopt});
   }
   std::vector<Row> rows = run_jobs(jobs, ctx);
-  std::stable_sort(rows.begin(), rows.end(),
-                   [](const Row& a, const Row& b) { return std::tie(a.sensor, a.flight) < std::tie(b.sensor, b.flight); });
+  std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
+    return std::tie(a.sensor, a.flight) < std::tie(b.sensor, b.flight);
+  });
   Section s{"real-flights", "Real motion-capture flights replayed", "", {}, {}};
   s.text =
       "The eight motion-capture flights of the shared data (DJI Tello, Autel EVO-class and Holybro X500-class "
@@ -376,10 +379,10 @@ void add_experiment(CLI::App& app) {
     make_output_dir(ctx.out);
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, ctx.threads);
     const std::vector<std::pair<std::string, Section (*)(const Context&)>> all{{"density", density},
-                                                                                {"speed", speed},
-                                                                                {"trajectories", trajectories},
-                                                                                {"sensors", sensors},
-                                                                                {"real-flights", real_flights}};
+                                                                               {"speed", speed},
+                                                                               {"trajectories", trajectories},
+                                                                               {"sensors", sensors},
+                                                                               {"real-flights", real_flights}};
     std::vector<Section> sections;
     for (const auto& [name, run] : all) {
       if (args->name != "all" && args->name != name) continue;

@@ -9,8 +9,8 @@
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/io/svg_plot.hpp"
 #include "mavtrack/io/track_output.hpp"
-#include "mavtrack/io/tum.hpp"
 #include "mavtrack/io/tracker_config_yaml.hpp"
+#include "mavtrack/io/tum.hpp"
 
 namespace mavtrack::cli {
 
@@ -118,13 +118,13 @@ void print_eval_table(const EvalResult& r, double duration_s) {
   const Metrics& m = r.metrics;
   fmt::print("  ATE RMSE            {:8.3f} m\n", m.ate_rmse_m);
   fmt::print("  max error           {:8.3f} m\n", m.max_error_m);
-  fmt::print("  persistence         {:8.3f}   (ground truth {:.1f} s, {} loss(es))\n", m.persistence,
-             m.gt_duration_s, m.track_losses);
+  fmt::print("  persistence         {:8.3f}   (ground truth {:.1f} s, {} loss(es))\n", m.persistence, m.gt_duration_s,
+             m.track_losses);
   fmt::print("  estimates           HF {:.1f} Hz, MF {:.1f} Hz\n", per_stream[0] / duration_s,
              per_stream[1] / duration_s);
   fmt::print("  LF validation       {}/{} windows passed\n", valid, r.validations.size());
-  fmt::print("  points processed    {}  in {:.2f} s of tracker time ({:.1f} M points/s)\n",
-             r.stats.points_processed, r.stats.processing_s,
+  fmt::print("  points processed    {}  in {:.2f} s of tracker time ({:.1f} M points/s)\n", r.stats.points_processed,
+             r.stats.processing_s,
              r.stats.processing_s > 0 ? 1e-6 * r.stats.points_processed / r.stats.processing_s : 0.0);
 }
 

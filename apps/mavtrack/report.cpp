@@ -74,9 +74,10 @@ nav a{margin-right:1em}
 </style></head><body>
 <h1>mavtrack experiments</h1>
 )";
-  html += fmt::format("<p>mavtrack {} &mdash; produced by <code>{}</code>. Every figure's data is in the CSV file of the "
-                      "same name next to this page.</p>\n<nav>",
-                      MAVTRACK_VERSION, escape(command));
+  html += fmt::format(
+      "<p>mavtrack {} &mdash; produced by <code>{}</code>. Every figure's data is in the CSV file of the "
+      "same name next to this page.</p>\n<nav>",
+      MAVTRACK_VERSION, escape(command));
   for (const Section& s : sections) html += fmt::format("<a href=\"#{}\">{}</a>", s.id, escape(s.title));
   html += "</nav>\n";
   for (const Section& s : sections) {
@@ -86,7 +87,8 @@ nav a{margin-right:1em}
       std::string svg = read_text(dir / f);
       // Each figure's clip path must have an id of its own once the figures share one page.
       const std::string id = "clip-" + std::filesystem::path(f).stem().string();
-      for (std::size_t pos; (pos = svg.find("\"plotarea\"")) != std::string::npos;) svg.replace(pos, 10, "\"" + id + "\"");
+      for (std::size_t pos; (pos = svg.find("\"plotarea\"")) != std::string::npos;)
+        svg.replace(pos, 10, "\"" + id + "\"");
       for (std::size_t pos; (pos = svg.find("url(#plotarea)")) != std::string::npos;)
         svg.replace(pos, 14, "url(#" + id + ")");
       html += "<figure>" + svg + fmt::format("<figcaption>{}</figcaption></figure>\n", escape(f));

@@ -19,7 +19,7 @@ struct Table {
 /// One experiment's part of the report.
 struct Section {
   std::string id, title;
-  std::string text;                 ///< a paragraph saying what was run and how to read it
+  std::string text;  ///< a paragraph saying what was run and how to read it
   std::vector<Table> tables;
   std::vector<std::string> figures;  ///< SVG files in the output directory
 };

@@ -28,8 +28,7 @@ void add_simulate(CLI::App& app) {
     write_ground_truth_tum(scenario.target.trajectory, 0.0, scenario.duration, 100.0, dir / "ground_truth.tum");
 
     Simulator sim(scenario);
-    PlyRecordingWriter writer(dir / "recording.ply",
-                              PlyRecordingInfo{0, scenario.sensor.model, scenario.sensor.pose});
+    PlyRecordingWriter writer(dir / "recording.ply", PlyRecordingInfo{0, scenario.sensor.model, scenario.sensor.pose});
     Progress progress("simulate", scenario.duration);
     PointChunk chunk;
     while (sim.next(chunk)) {

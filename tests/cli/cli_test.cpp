@@ -83,7 +83,8 @@ TEST_F(Cli, BadInputNamesTheFileAndExitsWithTwo) {
   EXPECT_NE(b.output.find("bad.yaml"), std::string::npos) << b.output;
   EXPECT_NE(b.output.find("nosuchlidar"), std::string::npos) << b.output;
 
-  const Result m = run("eval " + (dir_ / "short.yaml").string() + " --mode fixed:abc --json " + (dir_ / "m.json").string());
+  const Result m =
+      run("eval " + (dir_ / "short.yaml").string() + " --mode fixed:abc --json " + (dir_ / "m.json").string());
   EXPECT_EQ(m.code, 2);
   EXPECT_NE(m.output.find("--mode"), std::string::npos) << m.output;
 }

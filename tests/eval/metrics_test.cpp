@@ -5,11 +5,9 @@
 using namespace mavtrack;
 
 namespace {
-std::vector<TrackSample> follow(const Trajectory& truth, const Eigen::Vector3d& bias, double t0, double t1,
-                                double dt) {
+std::vector<TrackSample> follow(const Trajectory& truth, const Eigen::Vector3d& bias, double t0, double t1, double dt) {
   std::vector<TrackSample> out;
-  for (double t = t0; t <= t1; t += dt)
-    out.push_back({s_to_ns(t), truth.position(t) + bias, truth.velocity(t), false});
+  for (double t = t0; t <= t1; t += dt) out.push_back({s_to_ns(t), truth.position(t) + bias, truth.velocity(t), false});
   return out;
 }
 }  // namespace

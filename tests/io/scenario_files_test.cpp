@@ -1,8 +1,8 @@
 // Every example scenario in config/scenarios/ must load and describe a sensible flight.
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <string>
 #include <utility>

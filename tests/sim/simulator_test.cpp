@@ -114,8 +114,10 @@ TEST(Simulator, TargetPointsLieOnTheMavAndMixedPixelsAppearNearAWall) {
       if (p.is_no_return()) continue;
       const Eigen::Vector3d q = p.xyz.cast<double>();
       if (std::abs(q.y()) > 0.1 || std::abs(q.z()) > 0.1) continue;
-      if (std::abs(q.x() - 5.0) < 0.051) ++on;
-      else if (q.x() > 5.06 && q.x() < 5.0 + gap - 0.01) ++between;
+      if (std::abs(q.x() - 5.0) < 0.051)
+        ++on;
+      else if (q.x() > 5.06 && q.x() < 5.0 + gap - 0.01)
+        ++between;
     }
     return on;
   };

@@ -13,8 +13,7 @@ constexpr double rad_to_deg(double r) { return r * 180.0 / std::numbers::pi; }
 /// Rotation from roll, pitch, yaw in radians (applied as R = Rz(yaw) Ry(-pitch) Rx(roll), so
 /// that a positive pitch tilts the sensor's x axis upwards).
 inline Eigen::Matrix3d rotation_from_rpy(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }

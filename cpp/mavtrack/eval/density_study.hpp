@@ -17,10 +17,10 @@ struct DensitySample {
 };
 
 struct DensityStudyOptions {
-  std::vector<double> distances;        ///< m
-  std::vector<double> integration_s;    ///< s
-  double duration_s = 2.0;              ///< simulated time per distance
-  double reflectivity = 0.1;            ///< the Tello's dark plastic
+  std::vector<double> distances;      ///< m
+  std::vector<double> integration_s;  ///< s
+  double duration_s = 2.0;            ///< simulated time per distance
+  double reflectivity = 0.1;          ///< the Tello's dark plastic
   unsigned seed = 1;
 };
 

@@ -24,14 +24,14 @@ struct MetricsOptions {
 };
 
 struct Metrics {
-  double ate_rmse_m = 0;        ///< RMSE of non-lost estimates vs truth (gaps excluded)
+  double ate_rmse_m = 0;  ///< RMSE of non-lost estimates vs truth (gaps excluded)
   double max_error_m = 0;
   double mean_error_m = 0;
-  double persistence = 0;       ///< fraction of ground-truth time with a non-lost track within match_distance
-  int track_losses = 0;         ///< times the track went from on target to off target / lost
-  double gt_duration_s = 0;     ///< ground-truth time scored (gaps excluded)
-  int estimates = 0;            ///< non-lost estimates scored
-  double first_lock_s = -1;     ///< first time (s) on target; -1 when never
+  double persistence = 0;    ///< fraction of ground-truth time with a non-lost track within match_distance
+  int track_losses = 0;      ///< times the track went from on target to off target / lost
+  double gt_duration_s = 0;  ///< ground-truth time scored (gaps excluded)
+  int estimates = 0;         ///< non-lost estimates scored
+  double first_lock_s = -1;  ///< first time (s) on target; -1 when never
 };
 
 /// Scores `track` (time-ordered) against `truth` over [t_begin, t_end] seconds.

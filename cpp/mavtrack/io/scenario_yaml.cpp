@@ -79,8 +79,7 @@ class Parser : public YamlReader {
     if (!model) {
       std::vector<std::string> names;
       for (SensorModel sm : all_sensor_models()) names.emplace_back(to_string(sm));
-      fail(m, join(path, "model"),
-           fmt::format("unknown sensor model '{}' (known: {})", name, fmt::join(names, ", ")));
+      fail(m, join(path, "model"), fmt::format("unknown sensor model '{}' (known: {})", name, fmt::join(names, ", ")));
     }
     s.model = *model;
     if (const auto v = get(n, "position", path, false); v.IsDefined())
@@ -116,8 +115,7 @@ class Parser : public YamlReader {
     map(n, path);
     check_keys(n, path, {"ground_z", "ground_reflectivity", "boxes"});
     Scene s;
-    if (const auto v = get(n, "ground_z", path, false); v.IsDefined())
-      s.ground_z = number(v, join(path, "ground_z"));
+    if (const auto v = get(n, "ground_z", path, false); v.IsDefined()) s.ground_z = number(v, join(path, "ground_z"));
     if (const auto v = get(n, "ground_reflectivity", path, false); v.IsDefined())
       s.ground_reflectivity = reflectivity(v, join(path, "ground_reflectivity"));
     if (const auto v = get(n, "boxes", path, false); v.IsDefined()) {
@@ -140,8 +138,7 @@ class Parser : public YamlReader {
     const YAML::Node m = get(n, "model", path, true);
     o.model = string(m, join(path, "model"));
     if (std::find(models.begin(), models.end(), o.model) == models.end())
-      fail(m, join(path, "model"),
-           fmt::format("unknown model '{}' (known: {})", o.model, fmt::join(models, ", ")));
+      fail(m, join(path, "model"), fmt::format("unknown model '{}' (known: {})", o.model, fmt::join(models, ", ")));
     double refl = o.model == "tello" ? 0.1 : o.model == "person" ? 0.4 : 0.5;
     if (const auto v = get(n, "reflectivity", path, false); v.IsDefined())
       refl = reflectivity(v, join(path, "reflectivity"));
@@ -232,11 +229,9 @@ class Parser : public YamlReader {
           const std::string cp = key("cleaning");
           map(cn, cp);
           check_keys(cn, cp, {"max_speed", "max_gap", "smoothing"});
-          if (const auto v = cn["max_speed"]; v.IsDefined())
-            cleaning.max_speed = positive(v, join(cp, "max_speed"));
+          if (const auto v = cn["max_speed"]; v.IsDefined()) cleaning.max_speed = positive(v, join(cp, "max_speed"));
           if (const auto v = cn["max_gap"]; v.IsDefined()) cleaning.max_gap = positive(v, join(cp, "max_gap"));
-          if (const auto v = cn["smoothing"]; v.IsDefined())
-            cleaning.smoothing = positive(v, join(cp, "smoothing"));
+          if (const auto v = cn["smoothing"]; v.IsDefined()) cleaning.smoothing = positive(v, join(cp, "smoothing"));
         }
         try {
           traj = load_mocap_trajectory(file, cleaning);

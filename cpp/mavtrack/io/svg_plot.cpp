@@ -93,29 +93,34 @@ std::string render_svg(const Plot& plot) {
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
       "font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
       W, H);
-  svg += fmt::format("<defs><clipPath id=\"plotarea\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath></defs>\n",
-                     ml, mt, pw, ph);
+  svg += fmt::format(
+      "<defs><clipPath id=\"plotarea\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath></defs>\n", ml,
+      mt, pw, ph);
   if (!plot.title.empty())
-    svg += fmt::format("<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">{}</text>\n",
-                       ml + pw / 2, escape(plot.title));
+    svg +=
+        fmt::format("<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">{}</text>\n",
+                    ml + pw / 2, escape(plot.title));
   // Grid and ticks.
   const double xs = tick_step(x1 - x0, 8);
   for (double v = std::ceil(x0 / xs) * xs; v <= x1 + 1e-9 * xs; v += xs) {
-    svg += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2}\" stroke=\"#e5e5e5\"/>\n", X(v), mt, mt + ph);
+    svg += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2}\" stroke=\"#e5e5e5\"/>\n", X(v), mt,
+                       mt + ph);
     svg += fmt::format("<text x=\"{:.1f}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", X(v), mt + ph + 16,
                        tick_label(v, xs));
   }
   const double ys = plot.log_y ? 1.0 : tick_step(y1 - y0, 6);
   for (double v = std::ceil(y0 / ys) * ys; v <= y1 + 1e-9 * ys; v += ys) {
-    svg += fmt::format("<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2}\" y2=\"{1:.1f}\" stroke=\"#e5e5e5\"/>\n", ml, Yt(v), ml + pw);
+    svg += fmt::format("<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2}\" y2=\"{1:.1f}\" stroke=\"#e5e5e5\"/>\n", ml, Yt(v),
+                       ml + pw);
     const std::string label = plot.log_y ? fmt::format("{:g}", std::pow(10.0, v)) : tick_label(v, ys);
     svg += fmt::format("<text x=\"{}\" y=\"{:.1f}\" text-anchor=\"end\">{}</text>\n", ml - 6, Yt(v) + 4, label);
   }
-  svg += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#333\"/>\n", ml, mt, pw, ph);
+  svg += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#333\"/>\n", ml, mt, pw,
+                     ph);
   svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", ml + pw / 2, H - 12,
                      escape(plot.x_label));
-  svg += fmt::format("<text transform=\"translate(16,{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n",
-                     mt + ph / 2, escape(plot.y_label));
+  svg += fmt::format("<text transform=\"translate(16,{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n", mt + ph / 2,
+                     escape(plot.y_label));
   svg += "<g clip-path=\"url(#plotarea)\">\n";
   // Bands first, then series, then reference lines.
   std::size_t color_index = 0;
@@ -156,11 +161,13 @@ std::string render_svg(const Plot& plot) {
   }
   for (const PlotLine& l : plot.lines) {
     if (l.vertical)
-      svg += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2}\" stroke=\"{3}\" stroke-dasharray=\"4,3\"/>\n",
-                         X(l.value), mt, mt + ph, l.color);
+      svg += fmt::format(
+          "<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2}\" stroke=\"{3}\" stroke-dasharray=\"4,3\"/>\n",
+          X(l.value), mt, mt + ph, l.color);
     else
-      svg += fmt::format("<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2}\" y2=\"{1:.1f}\" stroke=\"{3}\" stroke-dasharray=\"4,3\"/>\n",
-                         ml, Y(l.value), ml + pw, l.color);
+      svg += fmt::format(
+          "<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2}\" y2=\"{1:.1f}\" stroke=\"{3}\" stroke-dasharray=\"4,3\"/>\n", ml,
+          Y(l.value), ml + pw, l.color);
     if (!l.label.empty())
       svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" fill=\"{}\" font-size=\"11\">{}</text>\n",
                          l.vertical ? X(l.value) + 4 : ml + 6, l.vertical ? mt + 14 : Y(l.value) - 4, l.color,
@@ -172,8 +179,8 @@ std::string render_svg(const Plot& plot) {
   for (std::size_t k = 0; k < plot.series.size(); ++k) {
     if (plot.series[k].label.empty()) continue;
     const double lx = ml + pw - 190, ly = mt + 14 + 17 * row++;
-    svg += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"185\" height=\"17\" fill=\"white\" fill-opacity=\"0.8\"/>\n", lx - 4,
-                       ly - 12);
+    svg += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"185\" height=\"17\" fill=\"white\" fill-opacity=\"0.8\"/>\n",
+                       lx - 4, ly - 12);
     svg += fmt::format("<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{}\" stroke-width=\"3\"/>\n", lx, ly - 4,
                        lx + 22, ly - 4, colors[k]);
     svg += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>\n", lx + 28, ly, escape(plot.series[k].label));

@@ -12,8 +12,8 @@ namespace mavtrack {
 struct PlotSeries {
   std::string label;
   std::vector<double> x, y;
-  std::string color;           ///< CSS colour; empty = from the palette
-  bool points = false;         ///< draw markers instead of a line
+  std::string color;    ///< CSS colour; empty = from the palette
+  bool points = false;  ///< draw markers instead of a line
   double width = 1.5;
   std::vector<double> y_low, y_high;  ///< optional band (same length as x)
   bool dashed = false;

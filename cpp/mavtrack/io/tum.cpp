@@ -44,7 +44,8 @@ void write_ground_truth_tum(const Trajectory& truth, double t_begin, double t_en
   for (long i = 0; i <= n; ++i) {
     const double t = t_begin + static_cast<double>(i) / rate_hz;
     if (!truth.available(t)) continue;
-    out.write(TumPose{t, truth.position(t), Eigen::Quaterniond(Eigen::AngleAxisd(truth.yaw(t), Eigen::Vector3d::UnitZ()))});
+    out.write(
+        TumPose{t, truth.position(t), Eigen::Quaterniond(Eigen::AngleAxisd(truth.yaw(t), Eigen::Vector3d::UnitZ()))});
   }
 }
 

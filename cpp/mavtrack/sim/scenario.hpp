@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "mavtrack/core/pose.hpp"
-#include "mavtrack/sim/scene.hpp"
 #include "mavtrack/sim/scan_pattern.hpp"
+#include "mavtrack/sim/scene.hpp"
 #include "mavtrack/sim/trajectory.hpp"
 
 namespace mavtrack {
@@ -27,9 +27,9 @@ struct MovingObject {
 
 struct SensorSetup {
   SensorModel model = SensorModel::horizon;
-  SensorPose pose;                     ///< mounting on the robot, world frame at robot yaw 0
-  std::optional<double> range_noise;   ///< overrides the model's 1-sigma range noise (m)
-  bool emit_no_returns = true;         ///< emit (0,0,0) for beams without return, as Livox drivers do
+  SensorPose pose;                    ///< mounting on the robot, world frame at robot yaw 0
+  std::optional<double> range_noise;  ///< overrides the model's 1-sigma range noise (m)
+  bool emit_no_returns = true;        ///< emit (0,0,0) for beams without return, as Livox drivers do
 };
 
 struct Scenario {

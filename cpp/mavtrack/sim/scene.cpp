@@ -79,8 +79,7 @@ std::optional<Hit> intersect(const Cylinder& cyl, const Eigen::Vector3d& origin,
 double Shape::bounding_radius() const {
   double r = 0;
   for (const Box& b : boxes) r = std::max(r, b.center.norm() + 0.5 * b.size.norm());
-  for (const Cylinder& c : cylinders)
-    r = std::max(r, c.center.norm() + std::hypot(c.radius, 0.5 * c.height));
+  for (const Cylinder& c : cylinders) r = std::max(r, c.center.norm() + std::hypot(c.radius, 0.5 * c.height));
   return r;
 }
 
@@ -139,13 +138,11 @@ Shape make_person_shape(double height, double reflectivity) {
     s.cylinders.push_back(Cylinder{Eigen::Vector3d(0, y, z0 + 0.5 * leg), 0.07, leg, reflectivity});
   s.boxes.push_back(
       Box{Eigen::Vector3d(0, 0, z0 + leg + 0.5 * torso), Eigen::Vector3d(0.25, 0.42, torso), 0.0, reflectivity});
-  s.cylinders.push_back(
-      Cylinder{Eigen::Vector3d(0, 0, z0 + leg + torso + 0.5 * head), 0.09, head, reflectivity});
+  s.cylinders.push_back(Cylinder{Eigen::Vector3d(0, 0, z0 + leg + torso + 0.5 * head), 0.09, head, reflectivity});
   return s;
 }
 
-std::optional<Hit> Scene::intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
-                                    double max_range) const {
+std::optional<Hit> Scene::intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range) const {
   std::optional<Hit> best;
   if (ground_z && std::abs(dir.z()) > kEps) {
     const double t = (*ground_z - origin.z()) / dir.z();

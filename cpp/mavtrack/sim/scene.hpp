@@ -61,8 +61,7 @@ struct Scene {
   std::vector<Box> boxes;
 
   /// Nearest hit of a world-frame ray, or none.
-  std::optional<Hit> intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
-                               double max_range) const;
+  std::optional<Hit> intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range) const;
 };
 
 }  // namespace mavtrack

@@ -52,9 +52,7 @@ double Simulator::robot_yaw(TimeNs t) const {
   return s.yaw0 + s.rate * ns_to_s(t - s.t0);
 }
 
-Eigen::Isometry3d Simulator::sensor_to_world(TimeNs t) const {
-  return scenario_.sensor.pose.to_world(robot_yaw(t));
-}
+Eigen::Isometry3d Simulator::sensor_to_world(TimeNs t) const { return scenario_.sensor.pose.to_world(robot_yaw(t)); }
 
 void Simulator::prepare(TimeNs t) const {
   // Moving objects are linearised over one chunk (~0.4 ms): position p0 + v (t - t0), heading

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "mavtrack/core/point.hpp"
-#include "mavtrack/sim/scenario.hpp"
 #include "mavtrack/sim/scan_pattern.hpp"
+#include "mavtrack/sim/scenario.hpp"
 
 namespace mavtrack {
 

@@ -17,8 +17,7 @@ constexpr double kSamplePeriod = 0.01;  // 100 Hz, as motion capture delivers
 
 /// Samples a motion given by a velocity function v(t) on [0, T] starting at p0: positions are
 /// integrated with fine trapezoid steps, stored every kSamplePeriod.
-Trajectory integrate_velocity(const Eigen::Vector3d& p0, double T,
-                              const std::function<Eigen::Vector3d(double)>& vel) {
+Trajectory integrate_velocity(const Eigen::Vector3d& p0, double T, const std::function<Eigen::Vector3d(double)>& vel) {
   constexpr int kSub = 100;
   const int n = std::max(1, static_cast<int>(std::ceil(T / kSamplePeriod)));
   const double h = T / n;
@@ -38,8 +37,7 @@ Trajectory integrate_velocity(const Eigen::Vector3d& p0, double T,
 }
 
 /// Samples a closed planar curve c(phi), phi in [0, 2 pi), at constant speed along its length.
-Trajectory constant_speed_curve(const std::function<Eigen::Vector3d(double)>& curve, double speed,
-                                double revolutions) {
+Trajectory constant_speed_curve(const std::function<Eigen::Vector3d(double)>& curve, double speed, double revolutions) {
   constexpr int kFine = 20000;
   std::vector<double> phi(kFine + 1), s(kFine + 1, 0.0);
   for (int i = 0; i <= kFine; ++i) {
@@ -189,8 +187,7 @@ Trajectory make_figure8(const Eigen::Vector3d& center, double radius, double spe
       speed, revolutions);
 }
 
-Trajectory make_waypoints(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& speeds,
-                          double accel) {
+Trajectory make_waypoints(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& speeds, double accel) {
   require(points.size() >= 2, "waypoints: at least two points");
   const std::size_t nseg = points.size() - 1;
   require(speeds.size() == 1 || speeds.size() == nseg, "waypoints: one speed, or one per segment");
@@ -291,8 +288,7 @@ Trajectory make_from_mocap(const std::vector<double>& t_in, const std::vector<Ei
     }
   }
   // Local linear regression (triangular kernel) at time tq over samples [pa, pb).
-  auto fit = [&](double tq, std::size_t pa, std::size_t pb, Eigen::Vector3d& pos, Eigen::Vector3d& vel,
-                 int attempts) {
+  auto fit = [&](double tq, std::size_t pa, std::size_t pb, Eigen::Vector3d& pos, Eigen::Vector3d& vel, int attempts) {
     double h = opt.smoothing;
     for (int attempt = 0; attempt < attempts; ++attempt, h *= 2) {
       const auto lo = std::lower_bound(ts.begin() + pa, ts.begin() + pb, tq - h) - ts.begin();
