@@ -26,23 +26,61 @@ TEST(Extraction, GateRejectsClutterOutsideAndPicksTheClusterNearestThePrediction
   std::vector<WorldPoint> pts;
   const Eigen::Vector3d mav(5, 0, 1);
   add_mav(pts, mav, 12, 0, 50'000'000);
-  add_mav(pts, mav + Eigen::Vector3d(0, 0.25, 0), 30, 0, 50'000'000, Eigen::Vector3d::Zero(), 2);  // inside gate
+  add_mav(pts, mav + Eigen::Vector3d(0, 0.4, 0), 30, 0, 50'000'000, Eigen::Vector3d::Zero(), 2);   // inside gate
   add_mav(pts, mav + Eigen::Vector3d(0, 0, 0.8), 100, 0, 50'000'000, Eigen::Vector3d::Zero(), 3);  // outside
   std::sort(pts.begin(), pts.end(), [](const WorldPoint& a, const WorldPoint& b) { return a.t < b.t; });
   ExtractionInput in;
   in.p_pred = mav + Eigen::Vector3d(0.0, -0.03, 0.0);
   in.t_ref = 25'000'000;
-  in.gate_radius = 0.4;
+  in.gate_radius = 0.5;
   in.point_sigma = 0.01;
   const Extraction& r = ex.extract(pts, in);
   ASSERT_TRUE(r.found);
   EXPECT_EQ(r.gated, 42);   // the 100 points 0.8 m above are outside the gate
-  EXPECT_EQ(r.points, 12);  // the bigger cluster 25 cm away is not the MAV nearest the prediction
+  EXPECT_EQ(r.points, 12);  // the bigger cluster 40 cm away is not the MAV nearest the prediction
   EXPECT_NEAR((r.centroid - (mav + Eigen::Vector3d(-0.049, 0, 0))).norm(), 0.0, 0.02);
   // A gate too small to hold anything finds nothing.
   in.p_pred = mav + Eigen::Vector3d(0, 0, -0.5);
   in.gate_radius = 0.2;
   EXPECT_FALSE(ex.extract(pts, in).found);
+}
+
+// A wall patch: points on the plane x = x0 over a square of side `side` centred at (y, z).
+void add_wall(std::vector<WorldPoint>& out, double x0, double y, double z, double side, int n, TimeNs t0, TimeNs t1,
+              std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (int k = 0; k < n; ++k)
+    out.push_back({Eigen::Vector3f(x0, y + side * u(rng), z + side * u(rng)), t0 + (t1 - t0) * k / n});
+}
+
+TEST(Extraction, AClusterContinuingBeyondTheMavIsNeverTheMav) {
+  TrackerConfig cfg;
+  Extractor ex(cfg);
+  ExtractionInput in;
+  in.t_ref = 25'000'000;
+  in.gate_radius = 0.6;
+  in.point_sigma = 0.01;
+  // Only a wall in the gate (a grown gate that reaches it): 50 points of a wall patch nearest the
+  // prediction are no MAV, however many they are.
+  std::vector<WorldPoint> wall;
+  add_wall(wall, 6.2, 0, 1.3, 1.2, 400, 0, 50'000'000, 4);
+  in.p_pred = Eigen::Vector3d(5.8, 0, 1.3);
+  const Extraction& w = ex.extract(wall, in);
+  EXPECT_FALSE(w.found);
+  EXPECT_GT(w.oversized, 0);
+  // Two returns of the MAV in an otherwise empty neighbourhood 0.7 m in front of the wall: the MAV,
+  // also when the wall patch is nearer the prediction than the MAV is.
+  std::vector<WorldPoint> pts = wall;
+  const Eigen::Vector3d mav(5.5, 0, 1.3);
+  add_mav(pts, mav, 2, 0, 50'000'000);
+  std::sort(pts.begin(), pts.end(), [](const WorldPoint& a, const WorldPoint& b) { return a.t < b.t; });
+  in.p_pred = Eigen::Vector3d(5.9, 0, 1.3);
+  const Extraction& r = ex.extract(pts, in);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.points, 2);
+  EXPECT_LT((r.centroid - mav).norm(), 0.08);
+  EXPECT_GT(r.oversized, 0);
 }
 
 TEST(Extraction, VisibleSurfaceCorrectionRemovesTheNearSideBias) {

@@ -343,6 +343,37 @@ TEST(Tracker, SparseFarTargetIsUpdatedBySinglePoints) {
   EXPECT_GE(r.metrics.persistence, 0.95);
 }
 
+TEST(Tracker, HoverInFrontOfAWallThenAlongItIsNeverCapturedByTheWall) {
+  // The arena circle's start: a dark Tello 0.7 m in front of a wall, at the Horizon's sparse FoV
+  // centre (a few returns per 0.2 s, fewer than the density model predicts); it hovers for 1 s,
+  // then flies 1 m along the wall and back.
+  const Eigen::Vector3d a(5.5, 0, 0), b(5.5, 1.0, 0), z = Eigen::Vector3d::Zero();
+  Scenario sc = make_scenario(Trajectory({0.0, 1.0, 2.5, 4.0}, {a, a, b, a}, {z, z, z, z}));
+  sc.target.shape = make_tello_shape(0.1);
+  Box wall;
+  wall.center = {6.3, 0, 0.5};
+  wall.size = {0.2, 8, 3};
+  wall.reflectivity = 0.6;
+  sc.scene.boxes.push_back(wall);
+  const FlightRun r = fly(sc, TrackerConfig{});
+  report("tello 0.7 m from a wall", r);
+  EXPECT_GT(r.metrics.persistence, 0.95);
+  EXPECT_LT(r.metrics.ate_rmse_m, 0.05);
+  int fused = 0;
+  for (const Estimate& e : r.estimates) {
+    fused += e.points > 0;
+    if (e.status == TrackStatus::lost) continue;
+    EXPECT_LT(e.p.x(), 6.2 - 0.3) << "estimate on the wall at t = " << ns_to_s(e.t);
+    EXPECT_LT(e.points, 40) << "a wall-sized cluster fused at t = " << ns_to_s(e.t);
+  }
+  // The MAV's own few returns are fused from the start, not only once the gate has grown.
+  int early = 0;
+  for (const Estimate& e : r.estimates)
+    if (e.t < s_to_ns(0.5)) early += e.points > 0;
+  EXPECT_GT(early, 0);
+  EXPECT_GT(fused, 20);
+}
+
 TEST(Tracker, SkipsNoReturnsAndNonFinitePoints) {
   TrackerConfig cfg;
   Tracker tracker(cfg);

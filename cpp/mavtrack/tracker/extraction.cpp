@@ -14,6 +14,12 @@ constexpr std::size_t kMinGroundSamples = 12;
 constexpr int kMaxCandidates = 24;
 }  // namespace
 
+bool is_mav_sized(int inside, int within_twice) {
+  // An isolated MAV has (almost) nothing in the shell out to twice its cluster radius; a surface
+  // of the same point density has three times as many points there as inside.
+  return within_twice - inside <= std::max(1, inside / 2);
+}
+
 double visible_surface_offset(const Eigen::Vector3d& size, const Eigen::Vector3d& los) {
   // Each visible face i contributes its projected area A_i |u_i| and sits (s_i / 2)|u_i| nearer
   // than the centre along the line of sight u; the visible points' centroid is the area-weighted
@@ -37,39 +43,72 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
   Extraction& r = result_;
   r = Extraction{};
   gated_.clear();
+  shell_.clear();
   const double r2 = in.gate_radius * in.gate_radius;
+  // Mean shift with the MAV's diagonal plus 3 sigma of point noise: converges onto the
+  // MAV's points and ignores clutter farther than one MAV size.
+  double radius = cluster_radius_ + 3.0 * in.point_sigma;
+  // The uncompensated cloud is smeared along the velocity; the window must hold the streak.
+  const double streak = config_->motion_compensation || points.empty()
+                            ? 0.0
+                            : 0.5 * in.v.norm() * ns_to_s(points.back().t - points.front().t);
+  // Points beyond the gate still count for the size test of a cluster near the gate's edge.
+  const double reach = in.gate_radius + 2.0 * (radius + streak);
+  const double reach2 = reach * reach;
   // Gate: the gate follows the predicted path within the frame, so a fast MAV stays inside a gate
   // sized for the position uncertainty, not for the whole frame's motion.
   for (const WorldPoint& wp : points) {
     const double dt = ns_to_s(wp.t - in.t_ref);
     const Eigen::Vector3d q = wp.p.cast<double>() - in.p_pred - in.v * dt;
-    if (q.squaredNorm() > r2) continue;
-    gated_.push_back({q, wp.t});
+    const double q2 = q.squaredNorm();
+    if (q2 <= r2)
+      gated_.push_back({q, wp.t});
+    else if (q2 <= reach2)
+      shell_.push_back({q, wp.t});
   }
   r.gated = static_cast<int>(gated_.size());
   if (gated_.empty()) return r;
 
   // Without motion compensation the points keep their raw offsets from the prediction at t_ref.
-  if (!config_->motion_compensation)
-    for (Gated& g : gated_) g.p += in.v * ns_to_s(g.t - in.t_ref);
-
-  // Seed: the gated point nearest the prediction (the paper's nearest neighbour).
-  const Gated* seed = &gated_.front();
-  for (const Gated& g : gated_)
-    if (g.p.squaredNorm() < seed->p.squaredNorm()) seed = &g;
-
-  // Mean shift with the MAV's diagonal plus 3 sigma of point noise: converges onto the
-  // MAV's points and ignores clutter farther than one MAV size.
-  double radius = cluster_radius_ + 3.0 * in.point_sigma;
   if (!config_->motion_compensation) {
-    // The uncompensated cloud is smeared along the velocity; the window must hold the streak.
+    for (Gated& g : gated_) g.p += in.v * ns_to_s(g.t - in.t_ref);
+    for (Gated& g : shell_) g.p += in.v * ns_to_s(g.t - in.t_ref);
     const TimeNs span = gated_.back().t - gated_.front().t;
     radius += 0.5 * in.v.norm() * ns_to_s(span);
   }
-  const double rc2 = radius * radius;
-  Eigen::Vector3d c = seed->p;
-  if (mean_shift(c, rc2) == 0) return r;
-  finalize(c, rc2, in.p_pred, in.v, in.t_ref, config_->motion_compensation, in.sensor_origin);
+  const double rc2 = radius * radius, outer2 = 4.0 * rc2;
+  assigned_.assign(gated_.size(), 0);
+  for (int k = 0; k < kMaxCandidates; ++k) {
+    // Seed: the unassigned gated point nearest the prediction (the paper's nearest neighbour).
+    std::size_t seed = gated_.size();
+    double d2 = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < gated_.size(); ++i)
+      if (!assigned_[i] && gated_[i].p.squaredNorm() < d2) {
+        d2 = gated_[i].p.squaredNorm();
+        seed = i;
+      }
+    if (seed == gated_.size()) break;
+    assigned_[seed] = 1;
+    Eigen::Vector3d c = gated_[seed].p;
+    const int n = mean_shift(c, rc2);
+    if (n == 0) continue;
+    int n_outer = 0;
+    for (std::size_t i = 0; i < gated_.size(); ++i) {
+      const double q2 = (gated_[i].p - c).squaredNorm();
+      if (q2 <= rc2) assigned_[i] = 1;
+      if (q2 <= outer2) ++n_outer;
+    }
+    for (const Gated& g : shell_)
+      if ((g.p - c).squaredNorm() <= outer2) ++n_outer;
+    // The same size test as reacquisition: a patch of a wall or a person has points all around
+    // it, a MAV (even a single return of one) has an (almost) empty neighbourhood.
+    if (!is_mav_sized(n, n_outer)) {
+      ++r.oversized;
+      continue;
+    }
+    finalize(c, rc2, in.p_pred, in.v, in.t_ref, config_->motion_compensation, in.sensor_origin);
+    return r;
+  }
   return r;
 }
 
@@ -192,9 +231,7 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
       if (q2 <= rc2) assigned_[i] = 1;
       if (q2 <= outer2) ++n_outer;
     }
-    // An isolated MAV has (almost) nothing in the shell out to twice its radius; a surface of
-    // the same point density has three times as many points there as inside.
-    const bool mav_sized = n_outer - n <= std::max(1, n / 2);
+    const bool mav_sized = is_mav_sized(n, n_outer);
     int needed = in.min_points;
     if (in.density) {
       const double d = (in.center + c - in.sensor_origin).norm();

@@ -40,6 +40,7 @@ struct Extraction {
   /// Extent of the cluster's points along each column of los_basis (max - min, m).
   Eigen::Vector3d extent = Eigen::Vector3d::Zero();
   int candidates = 0;  ///< MAV-sized clusters considered (reacquisition only)
+  int oversized = 0;   ///< clusters passed over because they continue beyond the MAV's size
 };
 
 /// A search for the MAV without a trusted prediction (the track is lost).
@@ -62,6 +63,10 @@ struct ReacquireInput {
   double min_z = -std::numeric_limits<double>::infinity();
 };
 
+/// Size test of a cluster of `inside` points within the cluster radius rc: true when at most
+/// max(1, inside / 2) more points lie within 2 rc of its centre.
+bool is_mav_sized(int inside, int within_twice);
+
 /// Offset (m) of the centroid of the visible surface of a box of full size `size` from its
 /// centre, along the line of sight `los` (unit, world), averaged over the box's unknown yaw.
 double visible_surface_offset(const Eigen::Vector3d& size, const Eigen::Vector3d& los);
@@ -70,8 +75,9 @@ class Extractor {
  public:
   explicit Extractor(const TrackerConfig& config);
 
-  /// Extracts the MAV from `points` (time-ordered, ground already removed). Reuses internal
-  /// buffers: no allocation once they have grown to the largest frame.
+  /// Extracts the MAV from `points` (time-ordered, ground already removed): the MAV-sized cluster
+  /// (is_mav_sized) seeded nearest the prediction; clusters that continue beyond the MAV are
+  /// passed over. Reuses internal buffers: no allocation once they have grown to the largest frame.
   const Extraction& extract(std::span<const WorldPoint> points, const ExtractionInput& in);
   /// Finds the MAV among every cluster of the search region: clusters no bigger than the MAV
   /// (points that continue beyond twice its radius belong to a wall or a person) with at least
@@ -95,6 +101,7 @@ class Extractor {
   // face and pull a large MAV's centroid sideways.
   double cluster_radius_;
   std::vector<Gated> gated_;
+  std::vector<Gated> shell_;  // points outside the gate but near enough for the size test
   std::vector<char> assigned_;
   Extraction result_;
 };

@@ -397,7 +397,11 @@ void Tracker::run_frame(Stream& s) {
   const double distance = (pred.p() - origin).norm();
 
   const double half_diag = 0.5 * config_.target_size.norm();
-  // Far away the stream's count may be unreachable; then half the expected count suffices.
+  // A frame is accepted with any MAV-sized cluster (the extractor's size test) of at least
+  // min_cluster_points: the density model may over-predict (a dark MAV, the sparse centre of a
+  // Livox pattern), and a rule requiring its count would reject every frame the online
+  // calibration needs to correct it. A cluster below half the expected count (capped at the
+  // stream's minimum) is weak evidence: it must also pass the innovation test.
   const double expected = density_.expected_points(distance, s.integration_s, pred.v().norm());
   const int required =
       std::min(s.min_points, std::max(config_.min_cluster_points, static_cast<int>(std::ceil(0.5 * expected))));
@@ -449,7 +453,7 @@ void Tracker::run_frame(Stream& s) {
 
   int used = 0;
   // A reacquired cluster has passed the count test for its own range already.
-  if (ex.found && (searching || ex.points >= required)) {
+  if (ex.found && ex.points >= config_.min_cluster_points) {
     PositionMeasurement m;
     m.t = ex.t_mean;
     m.z = ex.centroid;
@@ -463,7 +467,8 @@ void Tracker::run_frame(Stream& s) {
     // clutter) and the grown gates of coasting and lost tracks. While tracking, a cluster of MAV
     // size in the capped gate is the MAV even when a manoeuvre has made the prediction
     // overconfident; rejecting it would lose the track.
-    const bool consistent = nis <= config_.nis_gate || (status_ == TrackStatus::tracking && ex.points > 1);
+    const bool consistent =
+        nis <= config_.nis_gate || (status_ == TrackStatus::tracking && ex.points > 1 && ex.points >= required);
     if (searching && (stale_ || !consistent)) {
       // A fix the motion model cannot explain (or no velocity left): restart the filter on it.
       kf_.initialize(m.t, m.z, Eigen::Vector3d::Zero(), std::sqrt(m.R.trace()), config_.initial_vel_sigma);
