@@ -36,7 +36,7 @@ extraction:
   gate_sigma: 3.0                # gate: 3 position sigmas + half diagonal + margin
   gate_margin: 0.05              # m
   gate_max_radius: 1.0           # m; gate cap while tracking
-  min_cluster_points: 1          # fewest points a frame may be accepted with (far away; covariance = whole MAV)
+  min_cluster_points: 1          # fewest points of a MAV-sized cluster a frame is accepted with (covariance = whole MAV)
   nis_gate: 16.27                # innovation test, chi-square 3 dof at 99.9 %
   motion_compensation: true      # points moved to the frame's mean time with the velocity
   surface_bias_correction: true  # centroid shifted by the hidden half depth along the line of sight

@@ -59,10 +59,11 @@ struct TrackerConfig {
   double gate_sigma = 3.0;       ///< gate radius: this many position sigmas ...
   double gate_margin = 0.05;     ///< ... plus the MAV's half diagonal, half the blur and this (m)
   double gate_max_radius = 1.0;  ///< cap of the gate while tracking (m)
-  /// A frame whose expected count is below its stream's min_points (far away) is still accepted
-  /// with half its expected count, but never with fewer points than this. One point suffices: its
-  /// covariance spans the whole MAV, and the chi-square test on the innovation (nis_gate) rejects
-  /// clutter that the position gate lets through.
+  /// Fewest points a frame is accepted with. Any MAV-sized cluster (nothing but noise in the shell
+  /// out to twice the cluster radius) counts: the sensor may deliver fewer returns than the density
+  /// model expects (a dark MAV, a sparse part of the pattern). A cluster below min(stream
+  /// min_points, half the expected count) must also pass the innovation test (nis_gate). One point
+  /// suffices: its covariance spans the whole MAV.
   int min_cluster_points = 1;
   /// Innovations whose normalised squared distance exceeds this are rejected (chi-square, 3 dof,
   /// 99.9 %); while lost, a cluster beyond it restarts the filter instead.
