@@ -112,7 +112,7 @@ TEST(TrackerConfigYaml, RejectsUnknownKeysAndBadValues) {
   expect_error("target: {size: [0.1, 0.1]}", "target.size", "3 numbers");
   expect_error("track: {coast_after_s: 2, lost_after_s: 1}", "track", "coast_after_s");
   expect_error("fixed_hz: .nan", "fixed_hz", "finite");
-  expect_error("a: [", "cfg.yaml", "invalid YAML");
+  expect_error("a: [", "cfg.yaml", "YAML syntax error");
 }
 
 TEST(TrackerConfigYaml, MissingFileNamesIt) {

@@ -13,95 +13,28 @@
 #include <vector>
 
 #include "mavtrack/core/error.hpp"
+#include "mavtrack/io/yaml_reader.hpp"
 
 namespace mavtrack {
 namespace {
 
-class Reader {
+/// The shared validating reader plus the two accessors only the tracker configuration needs.
+class Reader : public YamlReader {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& path, const std::string& problem) const {
-    const int line = n.Mark().line;
-    if (line >= 0) throw InputError(fmt::format("{}:{}: {}: {}", source_, line + 1, path, problem));
-    throw InputError(fmt::format("{}: {}: {}", source_, path, problem));
-  }
+  using YamlReader::map;
+  using YamlReader::YamlReader;
+  using Handler = std::function<void(const std::string&, const YAML::Node&, const std::string&)>;
 
   /// Calls `handle(key, value, path)` for each entry of mapping `n`, rejecting keys not in `allowed`.
-  void map(const YAML::Node& n, const std::string& path, std::initializer_list<std::string_view> allowed,
-           const std::function<void(const std::string&, const YAML::Node&, const std::string&)>& handle) const {
-    if (!n.IsMap()) fail(n, path.empty() ? "(top level)" : path, "expected a mapping");
-    for (const auto& kv : n) {
-      const std::string key = kv.first.as<std::string>();
-      const std::string p = path.empty() ? key : path + "." + key;
-      bool ok = false;
-      for (std::string_view a : allowed) ok = ok || a == key;
-      if (!ok) {
-        std::string list;
-        for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-        fail(kv.first, p, fmt::format("unknown key (allowed: {})", list));
-      }
-      handle(key, kv.second, p);
-    }
+  void map(const YAML::Node& n, const std::string& path, Keys allowed, const Handler& handle) const {
+    for_each(n, path, allowed, handle);
   }
-
-  double number(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsScalar()) fail(n, path, "expected a number");
-    double v = 0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(n, path, fmt::format("expected a number, got '{}'", n.Scalar()));
-    }
-    if (!std::isfinite(v)) fail(n, path, fmt::format("expected a finite number, got '{}'", n.Scalar()));
-    return v;
-  }
-  double positive(const YAML::Node& n, const std::string& path) const {
-    const double v = number(n, path);
-    if (!(v > 0)) fail(n, path, fmt::format("must be positive, got {}", v));
-    return v;
-  }
-  double non_negative(const YAML::Node& n, const std::string& path) const {
-    const double v = number(n, path);
-    if (v < 0) fail(n, path, fmt::format("must not be negative, got {}", v));
-    return v;
-  }
+  /// A number in (0, 1].
   double fraction(const YAML::Node& n, const std::string& path) const {
     const double v = number(n, path);
     if (!(v > 0 && v <= 1)) fail(n, path, fmt::format("must lie in (0, 1], got {}", v));
     return v;
   }
-  int count(const YAML::Node& n, const std::string& path) const {
-    const double v = number(n, path);
-    if (v < 1 || v != std::floor(v) || v > 1e6)
-      fail(n, path, fmt::format("expected a positive integer, got '{}'", n.Scalar()));
-    return static_cast<int>(v);
-  }
-  bool boolean(const YAML::Node& n, const std::string& path) const {
-    if (n.IsScalar()) {
-      const std::string& s = n.Scalar();
-      if (s == "true") return true;
-      if (s == "false") return false;
-    }
-    fail(n, path, "expected true or false");
-  }
-  std::string string(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsScalar()) fail(n, path, "expected a string");
-    return n.Scalar();
-  }
-  Eigen::Vector3d vec3(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsSequence() || n.size() != 3) fail(n, path, "expected a list of 3 numbers");
-    Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i) v[i] = number(n[i], fmt::format("{}[{}]", path, i));
-    return v;
-  }
-  std::optional<double> optional_number(const YAML::Node& n, const std::string& path) const {
-    if (n.IsNull()) return std::nullopt;
-    return number(n, path);
-  }
-
- private:
-  std::string source_;
 };
 
 void read_stream(const Reader& r, const YAML::Node& n, const std::string& path, StreamLimits& s) {
@@ -123,12 +56,7 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                                    const TrackerConfig& base) {
   TrackerConfig c = base;
   const Reader r(source_name);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(fmt::format("{}:{}: invalid YAML: {}", source_name, e.mark.line + 1, e.msg));
-  }
+  const YAML::Node root = r.load(yaml_text);
   if (root.IsNull()) return c;
   r.map(root, "",
         {"target", "sensor", "mode", "fixed_hz", "streams", "extraction", "fusion", "track", "validator", "fov"},
