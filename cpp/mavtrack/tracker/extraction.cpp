@@ -79,16 +79,8 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
   const double rc2 = radius * radius, outer2 = 4.0 * rc2;
   assigned_.assign(gated_.size(), 0);
   for (int k = 0; k < kMaxCandidates; ++k) {
-    // Seed: the unassigned gated point nearest the prediction (the paper's nearest neighbour).
-    std::size_t seed = gated_.size();
-    double d2 = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < gated_.size(); ++i)
-      if (!assigned_[i] && gated_[i].p.squaredNorm() < d2) {
-        d2 = gated_[i].p.squaredNorm();
-        seed = i;
-      }
+    const std::size_t seed = take_nearest_unassigned();
     if (seed == gated_.size()) break;
-    assigned_[seed] = 1;
     Eigen::Vector3d c = gated_[seed].p;
     const int n = mean_shift(c, rc2);
     if (n == 0) continue;
@@ -110,6 +102,18 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     return r;
   }
   return r;
+}
+
+std::size_t Extractor::take_nearest_unassigned() {
+  std::size_t seed = gated_.size();
+  double d2 = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < gated_.size(); ++i)
+    if (!assigned_[i] && gated_[i].p.squaredNorm() < d2) {
+      d2 = gated_[i].p.squaredNorm();
+      seed = i;
+    }
+  if (seed < gated_.size()) assigned_[seed] = 1;
+  return seed;
 }
 
 int Extractor::mean_shift(Eigen::Vector3d& c, double rc2) const {
@@ -212,17 +216,8 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
   Eigen::Vector3d best_c = Eigen::Vector3d::Zero();
   int candidates = 0;
   for (int k = 0; k < kMaxCandidates; ++k) {
-    // Seed: the unassigned point nearest the prediction, so the candidates come in order of
-    // distance and the cap drops only the farthest.
-    std::size_t seed = gated_.size();
-    double d2 = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < gated_.size(); ++i)
-      if (!assigned_[i] && gated_[i].p.squaredNorm() < d2) {
-        d2 = gated_[i].p.squaredNorm();
-        seed = i;
-      }
+    const std::size_t seed = take_nearest_unassigned();
     if (seed == gated_.size()) break;
-    assigned_[seed] = 1;
     Eigen::Vector3d c = gated_[seed].p;
     const int n = mean_shift(c, rc2);
     int n_outer = 0;

@@ -91,6 +91,9 @@ class Extractor {
   };
   // Mean shift from `c` over the gated points with window radius sqrt(rc2); returns the count.
   int mean_shift(Eigen::Vector3d& c, double rc2) const;
+  /// Index of the unassigned gated point nearest the prediction (gated_.size() when none), marked
+  /// assigned: candidates come in order of distance (the paper's nearest neighbour first).
+  std::size_t take_nearest_unassigned();
   // Fills result_ from the gated points within sqrt(rc2) of c (relative to `origin_rel`).
   void finalize(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base, const Eigen::Vector3d& v,
                 TimeNs t_ref, bool compensated, const Eigen::Vector3d& sensor_origin);
