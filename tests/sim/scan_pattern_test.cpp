@@ -167,7 +167,7 @@ TEST(ScanPattern, HorizonLaserStack) {
   EXPECT_EQ(single.spec().lasers, 1);
 }
 
-// ---- Comparison with a real Horizon scan (/work/shared/data/livox) -----------------------
+// ---- Comparison with a real Horizon scan (../shared/data/livox beside the checkout) -----------------------
 
 struct RealScan {
   std::vector<Eigen::Vector3d> xyz;  // raw firing order; (0,0,0) = no return

@@ -70,7 +70,7 @@ Model model_for(SensorModel m) {
   using M = ScanPattern::Mapping;
   switch (m) {
     case SensorModel::horizon:
-      // Least-squares fit to the real Horizon scan (/work/shared/data/livox): a fast, nearly
+      // Least-squares fit to the real Horizon scan (../shared/data/livox beside the checkout): a fast, nearly
       // linear azimuth sweep (122.7 Hz, with its 3rd harmonic: the sweep is slightly
       // triangular, and the vertical wobble that steps ~1.2 deg at the turnarounds) and a slow
       // 10.3 Hz circular wander of radius ~11 deg that carries the sweep up and down and left

@@ -228,17 +228,7 @@ void Tracker::process(std::span<const Point> chunk) {
   const std::size_t n = chunk.size();
   while (i < n) {
     // Every frame whose window ends at or before this point is complete.
-    while (next_event() <= chunk[i].t) {
-      const TimeNs e = next_event();
-      bool ran = false;
-      for (Stream& s : streams_)
-        if (s.t_end == e) {
-          run_frame(s);
-          ran = true;
-          break;
-        }
-      if (!ran) run_validation(e);
-    }
+    run_events_until(chunk[i].t);
     const TimeNs stop = std::min(next_event(), chunk[i].t + kMaxSliceNs);
     const auto first = chunk.begin() + static_cast<std::ptrdiff_t>(i);
     const auto last = std::partition_point(first, chunk.end(), [&](const Point& p) { return p.t < stop; });
@@ -250,7 +240,11 @@ void Tracker::process(std::span<const Point> chunk) {
 
 void Tracker::finish() {
   if (!initialized() || !any_point_) return;
-  while (next_event() <= last_point_t_ + 1) {
+  run_events_until(last_point_t_ + 1);
+}
+
+void Tracker::run_events_until(TimeNs t) {
+  while (next_event() <= t) {
     const TimeNs e = next_event();
     bool ran = false;
     for (Stream& s : streams_)

@@ -86,6 +86,8 @@ class Tracker {
   Eigen::Vector3d above_ground(Eigen::Vector3d p) const;  // deviation by max_accel over `since` seconds (m)
   Eigen::Matrix3d measurement_covariance(const Extraction& ex, double distance) const;
   TimeNs next_event() const;
+  /// Runs every frame and validation whose time is at or before t, in time order.
+  void run_events_until(TimeNs t);
 
   TrackerConfig config_;
   const SensorSpec* spec_;
