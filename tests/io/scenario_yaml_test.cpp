@@ -24,6 +24,7 @@ sensor:
   rpy: [0, 15, 50]
   range_noise: 0.01
   emit_no_returns: false
+  return_mode: strongest
 scene:
   ground_z: -0.1
   ground_reflectivity: 0.3
@@ -75,6 +76,7 @@ TEST(ScenarioYaml, ParsesEveryField) {
   ASSERT_TRUE(sc.sensor.range_noise);
   EXPECT_DOUBLE_EQ(*sc.sensor.range_noise, 0.01);
   EXPECT_FALSE(sc.sensor.emit_no_returns);
+  EXPECT_EQ(sc.sensor.return_mode, ReturnMode::strongest);
   ASSERT_TRUE(sc.scene.ground_z);
   EXPECT_DOUBLE_EQ(*sc.scene.ground_z, -0.1);
   EXPECT_DOUBLE_EQ(sc.scene.ground_reflectivity, 0.3);
@@ -151,7 +153,7 @@ TEST(ScenarioYaml, CsvTrajectoryRelativeToScenarioFile) {
 
 TEST(ScenarioYaml, RejectsUnknownKey) {
   const std::string e = error_of(edit("  radius: 1.5", "  radius: 1.5\n  raduis: 2"));
-  EXPECT_THAT(e, AllOf(HasSubstr("test.yaml:21"), HasSubstr("trajectory.raduis"), HasSubstr("unknown key")));
+  EXPECT_THAT(e, AllOf(HasSubstr("test.yaml:22"), HasSubstr("trajectory.raduis"), HasSubstr("unknown key")));
   EXPECT_THAT(error_of(edit("seed: 7", "seed: 7\nsensr: {}")), AllOf(HasSubstr("test.yaml:2"), HasSubstr("sensr")));
   // A key valid for another trajectory type is still rejected.
   EXPECT_THAT(error_of(edit("  radius: 1.5", "  radius: 1.5\n  from: [0, 0, 0]")),
@@ -160,10 +162,12 @@ TEST(ScenarioYaml, RejectsUnknownKey) {
 
 TEST(ScenarioYaml, RejectsWrongTypes) {
   EXPECT_THAT(error_of(edit("radius: 1.5", "radius: big")),
-              AllOf(HasSubstr("test.yaml:20"), HasSubstr("trajectory.radius"), HasSubstr("expected a number")));
+              AllOf(HasSubstr("test.yaml:21"), HasSubstr("trajectory.radius"), HasSubstr("expected a number")));
   EXPECT_THAT(error_of(edit("radius: 1.5", "radius: [1.5]")), AllOf(HasSubstr("trajectory.radius"), HasSubstr("list")));
   EXPECT_THAT(error_of(edit("radius: 1.5", "radius: '1.5'")), HasSubstr("trajectory.radius"));
   EXPECT_THAT(error_of(edit("emit_no_returns: false", "emit_no_returns: 3")), HasSubstr("sensor.emit_no_returns"));
+  EXPECT_THAT(error_of(edit("return_mode: strongest", "return_mode: last")),
+              AllOf(HasSubstr("sensor.return_mode"), HasSubstr("unknown return mode 'last'")));
   EXPECT_THAT(error_of(edit("seed: 7", "seed: -7")), AllOf(HasSubstr("seed"), HasSubstr("non-negative integer")));
   EXPECT_THAT(
       error_of(
@@ -173,14 +177,14 @@ TEST(ScenarioYaml, RejectsWrongTypes) {
 
 TEST(ScenarioYaml, RejectsImpossibleValues) {
   EXPECT_THAT(error_of(edit("radius: 1.5", "radius: -1.5")),
-              AllOf(HasSubstr("test.yaml:20"), HasSubstr("trajectory.radius"), HasSubstr("positive")));
+              AllOf(HasSubstr("test.yaml:21"), HasSubstr("trajectory.radius"), HasSubstr("positive")));
   EXPECT_THAT(error_of(edit("speed: 1.0", "speed: 0")), AllOf(HasSubstr("trajectory.speed"), HasSubstr("positive")));
   EXPECT_THAT(error_of(edit("seed: 7", "seed: 7\nduration: -4")), AllOf(HasSubstr("duration"), HasSubstr("positive")));
   EXPECT_THAT(error_of(edit("range_noise: 0.01", "range_noise: -0.01")), HasSubstr("sensor.range_noise"));
   EXPECT_THAT(error_of(edit("  reflectivity: 0.15", "  reflectivity: 1.5")),
               AllOf(HasSubstr("target.reflectivity"), HasSubstr("0..1")));
   EXPECT_THAT(error_of(edit("yaw: 90, reflectivity: 0.5", "reflectivity: -0.1")),
-              AllOf(HasSubstr("scene.boxes[0].reflectivity"), HasSubstr("test.yaml:12")));
+              AllOf(HasSubstr("scene.boxes[0].reflectivity"), HasSubstr("test.yaml:13")));
   EXPECT_THAT(error_of(edit("size: [0.4, 0.4, 3.0]", "size: [0.4, 0.4]")),
               AllOf(HasSubstr("scene.boxes[0].size"), HasSubstr("3 numbers")));
   EXPECT_THAT(error_of(edit("size: [0.4, 0.4, 3.0]", "size: [0.4, 0, 3]")), HasSubstr("scene.boxes[0].size"));

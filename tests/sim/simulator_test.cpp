@@ -128,8 +128,28 @@ TEST(Simulator, TargetPointsLieOnTheMavAndMixedPixelsAppearNearAWall) {
   // pattern sparsest (docs/SIMULATOR.md): ~11 and ~8 points.
   EXPECT_GT(on_far, 5);
   EXPECT_GT(on_near, 4);
-  EXPECT_EQ(between_far, 0);   // separate echoes: the strongest wins, nothing in between
+  EXPECT_EQ(between_far, 0);   // separate echoes: one of them is reported, nothing in between
   EXPECT_GT(between_near, 0);  // merged echoes: points between the MAV and the wall
+}
+
+TEST(Simulator, FirstReturnKeepsADarkMavInFrontOfABrightWall) {
+  // A 10 % Tello hovering 12 m ahead, a 90 % wall 6 m behind it: beams that only partly cover the
+  // Tello carry more energy from the wall. First-return mode reports the Tello, strongest-return
+  // mode mostly the wall.
+  auto on_mav = [](ReturnMode mode) {
+    Scenario s = wall_scenario(18.0, 0.9);
+    s.duration = 2.0;
+    s.target.trajectory = make_line({12, 0, 0}, {12, 0.001, 0}, 0.1, 1.0);
+    s.target.fixed_yaw = 0;
+    s.sensor.return_mode = mode;
+    int on = 0;
+    for (const Point& p : run(s))
+      if (!p.is_no_return() && (p.xyz.cast<double>() - Eigen::Vector3d(12, 0, 0)).norm() < 0.12) ++on;
+    return on;
+  };
+  const int first = on_mav(ReturnMode::first), strongest = on_mav(ReturnMode::strongest);
+  EXPECT_GT(first, 10);
+  EXPECT_GT(first, 2 * strongest);
 }
 
 TEST(Simulator, RobotYawRotatesTheScene) {

@@ -71,7 +71,7 @@ class Parser : public YamlReader {
  private:
   SensorSetup sensor(const YAML::Node& n, const std::string& path) const {
     map(n, path);
-    check_keys(n, path, {"model", "position", "rpy", "range_noise", "emit_no_returns"});
+    check_keys(n, path, {"model", "position", "rpy", "range_noise", "emit_no_returns", "return_mode"});
     SensorSetup s;
     const YAML::Node m = get(n, "model", path, true);
     const std::string name = string(m, join(path, "model"));
@@ -94,6 +94,15 @@ class Parser : public YamlReader {
       s.range_noise = non_negative(v, join(path, "range_noise"));
     if (const auto v = get(n, "emit_no_returns", path, false); v.IsDefined())
       s.emit_no_returns = boolean(v, join(path, "emit_no_returns"));
+    if (const auto v = get(n, "return_mode", path, false); v.IsDefined()) {
+      const std::string mode = string(v, join(path, "return_mode"));
+      if (mode == "first")
+        s.return_mode = ReturnMode::first;
+      else if (mode == "strongest")
+        s.return_mode = ReturnMode::strongest;
+      else
+        fail(v, join(path, "return_mode"), fmt::format("unknown return mode '{}' (known: first, strongest)", mode));
+    }
     return s;
   }
 

@@ -25,11 +25,15 @@ struct MovingObject {
   double yaw(double t) const { return fixed_yaw ? *fixed_yaw : trajectory.yaw(t); }
 };
 
+/// Which echo a beam reports when it hits several surfaces farther apart than the pulse length.
+enum class ReturnMode { first, strongest };
+
 struct SensorSetup {
   SensorModel model = SensorModel::horizon;
-  SensorPose pose;                    ///< mounting on the robot, world frame at robot yaw 0
-  std::optional<double> range_noise;  ///< overrides the model's 1-sigma range noise (m)
-  bool emit_no_returns = true;        ///< emit (0,0,0) for beams without return, as Livox drivers do
+  SensorPose pose;                             ///< mounting on the robot, world frame at robot yaw 0
+  std::optional<double> range_noise;           ///< overrides the model's 1-sigma range noise (m)
+  bool emit_no_returns = true;                 ///< emit (0,0,0) for beams without return, as Livox drivers do
+  ReturnMode return_mode = ReturnMode::first;  ///< the Livox factory setting
 };
 
 struct Scenario {

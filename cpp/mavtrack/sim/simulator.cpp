@@ -14,7 +14,7 @@ struct Echo {
 };
 
 // Draw indices of the counter-based random streams.
-enum : std::uint64_t { kRangeNoise = 0, kAngleNoise = 1, kDetect = 7 };
+enum : std::uint64_t { kRangeNoise = 0, kAngleNoise = 1, kDetect = 7, kDetectLater = 32 };
 
 }  // namespace
 
@@ -190,10 +190,14 @@ Point Simulator::render(std::int64_t index) const {
     for (int k = 0; k < n_echo; ++k) echoes[k].energy /= wsum;
   }
 
-  // Merge echoes closer than the pulse length, keep the strongest group (single-return mode).
+  // Merge echoes closer than the pulse length into groups; each group is detected on its own
+  // energy. First-return mode (the Livox factory setting) reports the nearest detected group, so a
+  // dark MAV in front of a bright wall still returns; strongest-return mode the strongest one.
   std::sort(echoes.begin(), echoes.begin() + n_echo, [](const Echo& a, const Echo& b) { return a.range < b.range; });
+  const bool first = scenario_.sensor.return_mode == ReturnMode::first;
   double best_e = 0, best_r = 0, best_refl = 0;
-  for (int k = 0; k < n_echo;) {
+  int group = 0;
+  for (int k = 0; k < n_echo; ++group) {
     double e = 0, er = 0, erefl = 0;
     int j = k;
     while (j < n_echo && echoes[j].range - echoes[k].range < options_.echo_merge_distance) {
@@ -203,18 +207,18 @@ Point Simulator::render(std::int64_t index) const {
       erefl += ej * echoes[j].reflectivity;
       ++j;
     }
-    if (e > best_e) {
-      best_e = e;
-      best_r = er / e;
-      best_refl = erefl / e;
-    }
     k = j;
+    if (e <= best_e || er / e < spec.min_range) continue;
+    // Detection probability rises smoothly around the data-sheet limit: logistic in log energy
+    // with a 10 % width, i.e. 1 / (1 + (threshold / energy)^10).
+    const double q = energy_threshold_ / e, q2 = q * q, q4 = q2 * q2, q10 = q4 * q4 * q2;
+    if (uniform01(seed, uidx, group == 0 ? kDetect : kDetectLater + group) >= 1.0 / (1.0 + q10)) continue;
+    best_e = e;
+    best_r = er / e;
+    best_refl = erefl / e;
+    if (first) break;
   }
-  if (best_e <= 0 || best_r < spec.min_range) return out;  // (0,0,0): no return
-  // Detection probability rises smoothly around the data-sheet limit: logistic in log energy with
-  // a 10 % width, i.e. 1 / (1 + (threshold / energy)^10).
-  const double q = energy_threshold_ / best_e, q2 = q * q, q4 = q2 * q2, q10 = q4 * q4 * q2;
-  if (uniform01(seed, uidx, kDetect) >= 1.0 / (1.0 + q10)) return out;
+  if (best_e <= 0) return out;  // (0,0,0): no return
   const double range = best_r + range_noise_ * normal01(seed, uidx, kRangeNoise);
   out.xyz = (nominal * range).cast<float>();
   out.intensity = static_cast<float>(std::clamp(std::round(best_refl * 150.0), 0.0, 150.0));
