@@ -171,7 +171,8 @@ void PlyRecordingWriter::close() {
 // ---------------------------------------------------------------------------------------------
 // Reader
 
-PlyRecordingReader::PlyRecordingReader(const std::filesystem::path& path, std::size_t chunk_points)
+PlyRecordingReader::PlyRecordingReader(const std::filesystem::path& path, std::size_t chunk_points,
+                                       std::optional<SensorModel> timing)
     : path_(path), in_(path, std::ios::binary), chunk_points_(std::max<std::size_t>(1, chunk_points)) {
   const std::string file = path.string();
   if (!in_) throw InputError(fmt::format("{}: cannot open", file));
@@ -291,7 +292,8 @@ PlyRecordingReader::PlyRecordingReader(const std::filesystem::path& path, std::s
   }
   if (!have[0] || !have[1] || !have[2])
     throw InputError(fmt::format("{}: element '{}' lacks one of the properties x, y, z", file, it->name));
-  if (!has_time_ && info_.sensor) point_interval_s_ = sensor_spec(*info_.sensor).point_interval_ns() * 1e-9;
+  if (info_.sensor) timing = info_.sensor;
+  if (!has_time_ && timing) point_interval_s_ = sensor_spec(*timing).point_interval_ns() * 1e-9;
   // Later occurrences of a role are ignored: the first x (etc.) wins.
   for (std::size_t i = 0; i < props_.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
@@ -321,7 +323,12 @@ bool PlyRecordingReader::read_point(Point& p) {
                                    props_.size(), w.size()));
     for (std::size_t i = 0; i < props_.size(); ++i) {
       if (props_[i].role == Property::Role::other) continue;
-      const auto v = parse_num<double>(w[i]);
+      // float32 values parse as floats: a shortest float representation gives the same bits back.
+      std::optional<double> v;
+      if (props_[i].type != Property::Type::f32)
+        v = parse_num<double>(w[i]);
+      else if (const auto f = parse_num<float>(w[i]))
+        v = *f;
       if (!v)
         throw InputError(fmt::format("{}: line {} (point {}): property '{}': not a number: '{}'", file, line_no_,
                                      index_, props_[i].name, w[i]));

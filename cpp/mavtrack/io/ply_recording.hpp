@@ -67,12 +67,14 @@ class PlyRecordingWriter {
 /// Reads a PLY point file chunk by chunk. The point element may be called `point` or `vertex`;
 /// x, y, z are required, intensity (or reflectivity), line, tag and time (or timestamp, seconds
 /// relative to the time base) are optional. Without a time property the points get the times
-/// time_base + index * the sensor's point interval (0 when the header names no sensor).
-/// Malformed headers throw InputError from the constructor; malformed or truncated data throw
-/// from next() after every complete point before the problem has been delivered.
+/// time_base + index * the point interval of the header's sensor, else of `timing` (0 when
+/// neither is given). Malformed headers throw InputError from the constructor; malformed or
+/// truncated data throw from next() after every complete point before the problem has been
+/// delivered.
 class PlyRecordingReader : public PointSource {
  public:
-  explicit PlyRecordingReader(const std::filesystem::path& path, std::size_t chunk_points = 1000);
+  explicit PlyRecordingReader(const std::filesystem::path& path, std::size_t chunk_points = 1000,
+                              std::optional<SensorModel> timing = std::nullopt);
   ~PlyRecordingReader() override;
 
   bool next(PointChunk& chunk) override;
