@@ -1,3 +1,21 @@
-file(GLOB bench_sources CONFIGURE_DEPENDS *.cpp)
-add_executable(mavtrack_bench ${bench_sources})
+# Google Benchmark micro benchmarks.
+add_executable(mavtrack_bench simulator_bench.cpp tracker_bench.cpp)
 target_link_libraries(mavtrack_bench PRIVATE mavtrack_io benchmark::benchmark)
+
+# mavtrack-bench: the standard workloads, with the original implementation's PCL pipeline as the
+# baseline when PCL is installed (a benchmark-only dependency: scripts/install-deps.sh bench).
+option(MAVTRACK_PCL_BASELINE "Build the PCL baseline of mavtrack-bench when PCL is found" ON)
+add_executable(mavtrack-bench mavtrack_bench_main.cpp workloads.cpp baseline.cpp)
+target_link_libraries(mavtrack-bench PRIVATE mavtrack_io CLI11::CLI11)
+if(MAVTRACK_PCL_BASELINE)
+  find_package(PCL 1.10 QUIET COMPONENTS common kdtree filters)
+endif()
+if(MAVTRACK_PCL_BASELINE AND PCL_FOUND)
+  message(STATUS "mavtrack-bench: PCL ${PCL_VERSION} baseline")
+  target_sources(mavtrack-bench PRIVATE pcl_baseline.cpp)
+  target_include_directories(mavtrack-bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(mavtrack-bench PRIVATE ${PCL_LIBRARIES})
+else()
+  message(STATUS "mavtrack-bench: no PCL baseline (PCL not found or MAVTRACK_PCL_BASELINE=OFF)")
+  target_sources(mavtrack-bench PRIVATE no_pcl_baseline.cpp)
+endif()

@@ -1,0 +1,328 @@
+// mavtrack-bench: the tracker and the original implementation's per-frame pipeline on the
+// standard workloads. `run` measures throughput, per-stream latency and accuracy on a recording
+// held in memory; `stream` measures peak memory while streaming straight from the simulator.
+// Output is Markdown (docs/PERFORMANCE.md is assembled from it by scripts/run-benchmarks.sh).
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <optional>
+
+#include "baseline.hpp"
+#include "mavtrack/eval/metrics.hpp"
+#include "mavtrack/eval/run.hpp"
+#include "mavtrack/tracker/tracker.hpp"
+#include "workloads.hpp"
+
+// Under valgrind --tool=callgrind --instr-atstart=no only the measured runs are instrumented
+// (reading a recording costs far more instructions than tracking it).
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#define MAVTRACK_INSTRUMENT_BEGIN() CALLGRIND_START_INSTRUMENTATION
+#define MAVTRACK_INSTRUMENT_END() CALLGRIND_STOP_INSTRUMENTATION
+#else
+#define MAVTRACK_INSTRUMENT_BEGIN()
+#define MAVTRACK_INSTRUMENT_END()
+#endif
+
+namespace mavtrack::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Latencies {
+  std::vector<double> compute_s, e2e_s;  // process() call; plus the wait for the closing packet
+};
+
+struct OursRun {
+  std::vector<Estimate> estimates;
+  std::vector<IntegrationDecision> decisions;
+  int validations = 0;
+  Latencies hf, mf, lf;
+  double cpu_s = 0, wall_s = 0;
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::min<double>(q * static_cast<double>(v.size()), v.size() - 1.0));
+  return v[i];
+}
+
+std::string ms3(const std::vector<double>& v) {
+  if (v.empty()) return "-";
+  return fmt::format("{:.3f} / {:.3f} / {:.3f}", 1e3 * percentile(v, 0.5), 1e3 * percentile(v, 0.99),
+                     1e3 * *std::max_element(v.begin(), v.end()));
+}
+
+long peak_rss_kb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+TrackerConfig tracker_config(const Workload& w, std::optional<double> lf_window) {
+  TrackerConfig cfg = config_for_scenario(w.scenario, TrackerConfig{});
+  if (lf_window) {
+    cfg.lf_window_s = *lf_window;
+    cfg.lf_period_s = std::min(cfg.lf_period_s, *lf_window);
+  }
+  return cfg;
+}
+
+// The tracker as a driver feeds it: one call per `chunk` points (a Livox packet holds ~100),
+// outputs taken after every call. The call's wall time is the compute latency of everything it
+// emitted; the sensor time from a frame's end to the last point of the packet that closed it is
+// the wait for that packet.
+[[gnu::noinline]] OursRun run_ours(const Workload& w, std::span<const Point> points, const TrackerConfig& cfg,
+                                   std::size_t chunk) {
+  OursRun out;
+  out.estimates.reserve(static_cast<std::size_t>(w.scenario.duration * 200) + 16);
+  const double cpu0 = thread_cpu_s();
+  const auto wall0 = Clock::now();
+  Tracker tracker(cfg);
+  const Trajectory& truth = w.scenario.target.trajectory;
+  tracker.initialize(0, truth.position(0), truth.velocity(0));
+  for (const Estimate& e : tracker.take_estimates()) out.estimates.push_back(e);
+  auto collect = [&](double call_s, TimeNs packet_end) {
+    for (const Estimate& e : tracker.take_estimates()) {
+      Latencies& l = e.stream == StreamId::hf ? out.hf : out.mf;
+      l.compute_s.push_back(call_s);
+      l.e2e_s.push_back(call_s + ns_to_s(std::max<TimeNs>(packet_end - e.t, 0)));
+      out.estimates.push_back(e);
+    }
+    for (const ValidationResult& v : tracker.take_validations()) {
+      // Validations run every lf_period_s from the start; v.t_end is the window's last state.
+      const TimeNs period = s_to_ns(cfg.lf_period_s);
+      const TimeNs event = (v.t_end + period - 1) / period * period;
+      out.lf.compute_s.push_back(call_s);
+      out.lf.e2e_s.push_back(call_s + ns_to_s(std::max<TimeNs>(packet_end - event, 0)));
+      ++out.validations;
+    }
+  };
+  for (std::size_t i = 0; i < points.size(); i += chunk) {
+    const std::span<const Point> c = points.subspan(i, std::min(chunk, points.size() - i));
+    const auto t0 = Clock::now();
+    tracker.process(c);
+    collect(std::chrono::duration<double>(Clock::now() - t0).count(), c.back().t);
+  }
+  const auto t0 = Clock::now();
+  tracker.finish();
+  collect(std::chrono::duration<double>(Clock::now() - t0).count(), points.empty() ? 0 : points.back().t);
+  out.decisions = tracker.take_decisions();
+  out.cpu_s = thread_cpu_s() - cpu0;
+  out.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  return out;
+}
+
+[[gnu::noinline]] BaselineRun run_pcl_baseline(std::span<const Point> points, std::span<const Frame> frames,
+                                               const BaselineConfig& bc, const Workload& w, Pipeline& pipe) {
+  const Trajectory& truth = w.scenario.target.trajectory;
+  return run_baseline(points, frames, bc, 0, truth.position(0), truth.velocity(0), pipe);
+}
+
+[[gnu::noinline]] BaselineRun run_one_pass_baseline(std::span<const Point> points, std::span<const Frame> frames,
+                                                    const BaselineConfig& bc, const Workload& w, Pipeline& pipe) {
+  const Trajectory& truth = w.scenario.target.trajectory;
+  return run_baseline(points, frames, bc, 0, truth.position(0), truth.velocity(0), pipe);
+}
+
+// The frames the tracker ran (HF and MF), ordered by end time.
+std::vector<Frame> tracker_frames(const OursRun& ours, TimeNs last_t) {
+  std::vector<Frame> frames;
+  for (const IntegrationDecision& d : ours.decisions) {
+    if (d.stream == StreamId::lf) continue;
+    const Frame f{d.t, d.t + std::max<TimeNs>(s_to_ns(d.integration_s), 1), d.stream};
+    if (f.to <= last_t + 1) frames.push_back(f);
+  }
+  std::stable_sort(frames.begin(), frames.end(), [](const Frame& a, const Frame& b) { return a.to < b.to; });
+  return frames;
+}
+
+struct RunOptions {
+  std::string workload = "tiny", cache, baseline = "all", summary, kv;
+  double seconds = 0;
+  std::optional<double> lf_window;
+  std::size_t chunk = 100;
+};
+
+void cmd_run(const RunOptions& o) {
+  const Workload w = make_workload(o.workload, o.seconds);
+  bool simulated = false;
+  const double load0 = thread_cpu_s();
+  const std::vector<Point> points = load_points(w, o.cache, simulated);
+  const double load_s = thread_cpu_s() - load0;
+  const double n = static_cast<double>(points.size());
+  const double duration = w.scenario.duration;
+  const TrackerConfig cfg = tracker_config(w, o.lf_window);
+
+  MAVTRACK_INSTRUMENT_BEGIN();
+  const OursRun ours = run_ours(w, points, cfg, o.chunk);
+  const std::vector<Frame> frames = tracker_frames(ours, points.empty() ? 0 : points.back().t);
+  const Metrics m_ours = score_track(track_samples(ours.estimates), w.scenario.target.trajectory, 0, duration);
+
+  BaselineConfig bc;
+  bc.sensor_pose = w.scenario.sensor.pose;
+  bc.ground_z = w.scenario.scene.ground_z.value_or(0.0);
+  bc.target_size = cfg.target_size;
+  bc.min_range = sensor_spec(w.scenario.sensor.model).min_range;
+  std::optional<BaselineRun> pcl, one;
+  std::optional<Agreement> agree;
+  std::unique_ptr<Pipeline> pcl_pipe = make_pcl_pipeline(bc), one_pipe = make_one_pass_pipeline(bc);
+  if ((o.baseline == "all" || o.baseline == "pcl") && pcl_pipe)
+    pcl = run_pcl_baseline(points, frames, bc, w, *pcl_pipe);
+  if (o.baseline == "all" || o.baseline == "onepass") one = run_one_pass_baseline(points, frames, bc, w, *one_pipe);
+  MAVTRACK_INSTRUMENT_END();
+  if (pcl && o.baseline == "all") agree = compare(points, *pcl, *one_pipe);
+
+  fmt::print("### {}: {}\n\n", w.name, w.description);
+  fmt::print("{:g} s of sensor time, {:.2f} M points ({:.0f} k points/s); recording {} in {:.1f} s CPU", duration,
+             n * 1e-6, n / duration * 1e-3, simulated ? "simulated (and cached)" : "read from the cache", load_s);
+  if (o.lf_window) fmt::print("; LF window {:g} s", *o.lf_window);
+  fmt::print("; {}-point chunks.\n\n", o.chunk);
+  fmt::print("| pipeline | frames | CPU s | wall s | M points/s | x real time | ATE RMSE (m) | persistence |\n");
+  fmt::print("|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  auto row = [&](const std::string& name, std::size_t nframes, double cpu, double wall, const Metrics& m) {
+    fmt::print("| {} | {} | {:.3f} | {:.3f} | {:.1f} | {:.0f} | {:.4f} | {:.3f} |\n", name, nframes, cpu, wall,
+               n / cpu * 1e-6, duration / cpu, m.ate_rmse_m, m.persistence);
+  };
+  row("mavtrack (HF + MF + LF)", ours.estimates.size() - 1, ours.cpu_s, ours.wall_s, m_ours);
+  auto baseline_row = [&](const std::string& name, const BaselineRun& b) {
+    double wall = 0;
+    for (const BaselineFrame& f : b.frames) wall += f.wall_s;
+    row(name, b.frames.size(), b.cpu_s, wall, score_track(b.track, w.scenario.target.trajectory, 0, duration));
+  };
+  if (pcl) baseline_row("PCL baseline (HF + MF frames)", *pcl);
+  if (one) baseline_row("same algorithm, one pass per frame", *one);
+  fmt::print("\n");
+  if (pcl) fmt::print("Throughput mavtrack / PCL baseline: **{:.1f}x** (CPU time).", pcl->cpu_s / ours.cpu_s);
+  if (one) fmt::print(" mavtrack / one pass per frame: {:.1f}x.", one->cpu_s / ours.cpu_s);
+  if (agree)
+    fmt::print(
+        " PCL and one-pass pipelines on the same searches: largest centroid difference {:.4f} mm over {} frames, {} "
+        "with a different neighbour count.",
+        agree->max_diff_m * 1e3, agree->compared, agree->mismatched);
+  if (!pcl_pipe) fmt::print("(built without PCL: no PCL baseline)");
+  fmt::print("\n\n| stream | frames | compute p50 / p99 / max (ms) | frame end to estimate p50 / p99 / max (ms) |\n");
+  fmt::print("|---|---:|---:|---:|\n");
+  auto lat = [&](const char* name, const Latencies& l) {
+    fmt::print("| {} | {} | {} | {} |\n", name, l.compute_s.size(), ms3(l.compute_s), ms3(l.e2e_s));
+  };
+  lat("mavtrack HF", ours.hf);
+  lat("mavtrack MF", ours.mf);
+  lat("mavtrack LF validation", ours.lf);
+  auto base_lat = [&](const char* name, const BaselineRun& b, StreamId id) {
+    std::vector<double> v;
+    for (const BaselineFrame& f : b.frames)
+      if (f.frame.stream == id) v.push_back(f.wall_s);
+    fmt::print("| {} | {} | {} | - |\n", name, v.size(), ms3(v));
+  };
+  if (pcl) {
+    base_lat("PCL baseline HF", *pcl, StreamId::hf);
+    base_lat("PCL baseline MF", *pcl, StreamId::mf);
+  }
+  fmt::print("\n");
+
+  if (!o.kv.empty()) {
+    // key=value lines for the goal checks of scripts/run-benchmarks.sh.
+    std::ofstream s(o.kv, std::ios::app);
+    const std::string k = o.lf_window ? fmt::format("{}.lf{:g}", w.name, *o.lf_window) : w.name;
+    s << fmt::format("{}.points={}\n{}.ours_pts_per_s={:.6g}\n{}.hf_p99_ms={:.6g}\n{}.hf_e2e_p99_ms={:.6g}\n", k, n, k,
+                     n / ours.cpu_s, k, 1e3 * percentile(ours.hf.compute_s, 0.99), k,
+                     1e3 * percentile(ours.hf.e2e_s, 0.99));
+    s << fmt::format("{}.ours_ate={:.6g}\n{}.validations={}\n{}.sensor_rate={:.6g}\n", k, m_ours.ate_rmse_m, k,
+                     ours.validations, k, sensor_spec(w.scenario.sensor.model).point_rate);
+    if (pcl)
+      s << fmt::format("{}.pcl_pts_per_s={:.6g}\n{}.ratio={:.6g}\n{}.pcl_ate={:.6g}\n", k, n / pcl->cpu_s, k,
+                       pcl->cpu_s / ours.cpu_s, k,
+                       score_track(pcl->track, w.scenario.target.trajectory, 0, duration).ate_rmse_m);
+    if (agree) s << fmt::format("{}.agree_mm={:.6g}\n", k, agree->max_diff_m * 1e3);
+  }
+  if (!o.summary.empty()) {
+    std::ofstream s(o.summary, std::ios::app);
+    s << fmt::format(
+        "| {} | {:.1f} | {:.1f} | {} | {} | {:.3f} | {:.4f} | {} |\n", w.name, n * 1e-6, n / ours.cpu_s * 1e-6,
+        pcl ? fmt::format("{:.2f}", n / pcl->cpu_s * 1e-6) : "-",
+        pcl ? fmt::format("{:.1f}x", pcl->cpu_s / ours.cpu_s) : "-", 1e3 * percentile(ours.hf.compute_s, 0.99),
+        m_ours.ate_rmse_m,
+        pcl ? fmt::format("{:.4f}", score_track(pcl->track, w.scenario.target.trajectory, 0, duration).ate_rmse_m)
+            : "-");
+  }
+}
+
+void cmd_stream(const std::string& name, double seconds, bool sim_only, const std::string& kv) {
+  const Workload w = make_workload(name, seconds);
+  const double cpu0 = thread_cpu_s();
+  auto source = open_stream(w, 100);
+  std::optional<Tracker> tracker;
+  if (!sim_only) {
+    tracker.emplace(tracker_config(w, std::nullopt));
+    tracker->initialize(0, w.scenario.target.trajectory.position(0), w.scenario.target.trajectory.velocity(0));
+  }
+  PointChunk c;
+  std::int64_t points = 0, estimates = 0;
+  while (source->next(c)) {
+    points += static_cast<std::int64_t>(c.points.size());
+    if (!tracker) continue;
+    tracker->process(c.points);
+    // Outputs are handed on as they come (a driver node publishes them), so nothing accumulates.
+    estimates += static_cast<std::int64_t>(tracker->take_estimates().size());
+    tracker->take_validations();
+    tracker->take_decisions();
+  }
+  if (tracker) tracker->finish();
+  const double cpu = thread_cpu_s() - cpu0;
+  fmt::print("| {} | {} | {:g} | {:.1f} | {:.1f} | {:.1f} | {:.1f} |\n", w.name,
+             sim_only ? "simulator only" : "simulator + tracker", w.scenario.duration,
+             static_cast<double>(points) * 1e-6, cpu, w.scenario.duration / cpu,
+             static_cast<double>(peak_rss_kb()) / 1024.0);
+  (void)estimates;
+  if (!kv.empty()) {
+    std::ofstream s(kv, std::ios::app);
+    const char* what = sim_only ? "sim" : "tracker";
+    s << fmt::format("{}.{}_cpu_s={:.6g}\n{}.{}_rss_mb={:.6g}\n", w.name, what, cpu, w.name, what,
+                     static_cast<double>(peak_rss_kb()) / 1024.0);
+  }
+}
+
+}  // namespace
+}  // namespace mavtrack::bench
+
+int main(int argc, char** argv) {
+  using namespace mavtrack::bench;
+  CLI::App app{"mavtrack-bench: the tracker and the PCL baseline on the standard workloads"};
+  app.require_subcommand(1);
+  RunOptions ro;
+  ro.cache = "bench-workloads";
+  CLI::App* run = app.add_subcommand("run", "throughput, latency and accuracy on a workload held in memory");
+  run->add_option("--workload,-w", ro.workload, "W1 | W2 | W3 | W4 | tiny")->capture_default_str();
+  run->add_option("--seconds", ro.seconds, "override the workload's length (s)");
+  run->add_option("--cache", ro.cache, "directory of the cached recordings")->capture_default_str();
+  run->add_option("--baseline", ro.baseline, "all | pcl | onepass | none")->capture_default_str();
+  run->add_option("--lf-window", ro.lf_window, "LF validation window (s)");
+  run->add_option("--chunk", ro.chunk, "points per process() call")->capture_default_str()->check(CLI::PositiveNumber);
+  run->add_option("--summary", ro.summary, "append a summary table row to this file");
+  run->add_option("--kv", ro.kv, "append key=value results to this file");
+  std::string sname = "W1";
+  double sseconds = 0;
+  bool sim_only = false;
+  std::string skv;
+  CLI::App* stream = app.add_subcommand("stream", "peak memory streaming from the simulator (one table row)");
+  stream->add_option("--workload,-w", sname)->capture_default_str();
+  stream->add_option("--seconds", sseconds);
+  stream->add_flag("--sim-only", sim_only, "simulate without tracking (the memory of the simulator alone)");
+  stream->add_option("--kv", skv, "append key=value results to this file");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) cmd_run(ro);
+    if (*stream) cmd_stream(sname, sseconds, sim_only, skv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mavtrack-bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
