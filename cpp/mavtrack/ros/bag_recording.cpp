@@ -1,0 +1,269 @@
+#include "mavtrack/ros/bag_recording.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "mavtrack/core/error.hpp"
+#include "mavtrack/ros/bridge.hpp"
+#include "mavtrack/ros/livox_custom_msg.hpp"
+#include "mavtrack/ros/point_cloud2.hpp"
+
+namespace mavtrack {
+namespace {
+
+bool is_cloud_type(const std::string& datatype) {
+  return datatype == "sensor_msgs/PointCloud2" || is_custom_msg_type(datatype);
+}
+
+std::unique_ptr<rosbridge::BagReader> open_bag(const std::filesystem::path& path) {
+  try {
+    return std::make_unique<rosbridge::BagReader>(path.string());
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: cannot read the bag: {}", path.string(), e.what()));
+  }
+}
+
+std::vector<BagTopic> cloud_topics(const rosbridge::BagReader& bag) {
+  std::vector<BagTopic> out;
+  for (const rosbridge::TopicInfo& t : bag.topics())
+    if (is_cloud_type(t.datatype)) out.push_back({t.topic, t.datatype, t.messages});
+  return out;
+}
+
+std::string list(const std::vector<BagTopic>& topics) {
+  std::string s;
+  for (const BagTopic& t : topics) s += fmt::format("\n  {} ({}, {} messages)", t.topic, t.datatype, t.messages);
+  return s;
+}
+
+BagRecordingInfo parse_info(const std::string& text) {
+  BagRecordingInfo info;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    if (key == "sensor") {
+      std::string model;
+      ls >> model;
+      info.sensor = parse_sensor_model(model);
+    } else if (key == "sensor_pose") {
+      double v[6];
+      bool ok = true;
+      for (double& x : v) ok = ok && static_cast<bool>(ls >> x);
+      if (ok) info.sensor_pose = SensorPose{{v[0], v[1], v[2]}, deg_to_rad(v[3]), deg_to_rad(v[4]), deg_to_rad(v[5])};
+    }
+  }
+  return info;
+}
+
+}  // namespace
+
+std::vector<BagTopic> bag_point_cloud_topics(const std::filesystem::path& path) {
+  const auto bag = open_bag(path);
+  try {
+    return cloud_topics(*bag);
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: cannot read the bag: {}", path.string(), e.what()));
+  }
+}
+
+std::optional<BagCloudFormat> parse_bag_cloud_format(const std::string& name) {
+  if (name == "driver2") return BagCloudFormat::driver2;
+  if (name == "custommsg") return BagCloudFormat::custommsg;
+  return std::nullopt;
+}
+
+// ---------------------------------------------------------------------------------------------
+struct BagRecordingReader::Impl {
+  std::filesystem::path path;
+  std::unique_ptr<rosbridge::BagReader> bag;
+  std::string topic, datatype;
+  BagRecordingInfo info;
+  std::uint64_t index = 0;
+  bool done = false;
+  std::optional<InputError> pending;
+  rosbridge::RawMessage msg;
+};
+
+BagRecordingReader::BagRecordingReader(const std::filesystem::path& path, const std::string& topic)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.path = path;
+  m.bag = open_bag(path);
+  try {
+    const std::vector<BagTopic> topics = cloud_topics(*m.bag);
+    if (topic.empty()) {
+      if (topics.size() != 1)
+        throw InputError(fmt::format("{}: {} point-cloud topics; choose one with --topic{}", path.string(),
+                                     topics.empty() ? "no" : "several", list(topics)));
+      m.topic = topics.front().topic;
+      m.datatype = topics.front().datatype;
+    } else {
+      auto t = std::find_if(topics.begin(), topics.end(), [&](const BagTopic& b) { return b.topic == topic; });
+      if (t == topics.end())
+        throw InputError(
+            fmt::format("{}: no point-cloud topic '{}'; point-cloud topics:{}", path.string(), topic, list(topics)));
+      m.topic = t->topic;
+      m.datatype = t->datatype;
+    }
+    for (const std::string& s : m.bag->strings(kRecordingInfoTopic)) m.info = parse_info(s);
+    m.bag->select(m.topic);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: cannot read the bag: {}", path.string(), e.what()));
+  }
+}
+
+BagRecordingReader::~BagRecordingReader() = default;
+
+bool BagRecordingReader::next(PointChunk& chunk) {
+  Impl& m = *impl_;
+  chunk.points.clear();
+  if (m.pending) {
+    const InputError e = *m.pending;
+    m.pending.reset();
+    m.done = true;
+    throw e;
+  }
+  while (!m.done) {
+    std::string context = fmt::format("{}: message {} on {}", m.path.string(), m.index, m.topic);
+    try {
+      if (!m.bag->next(m.msg)) {
+        m.done = true;
+        return false;
+      }
+      context += fmt::format(" at {}.{:09d} s", m.msg.time_ns / 1000000000, m.msg.time_ns % 1000000000);
+      if (is_custom_msg_type(m.msg.datatype))
+        decode_custom_msg(m.msg.bytes, chunk.points, context);
+      else if (m.msg.datatype == "sensor_msgs/PointCloud2")
+        decode_cloud_bytes(m.msg.bytes, chunk.points, context);
+      else
+        throw InputError(fmt::format("{}: unexpected message type {}", context, m.msg.datatype));
+      ++m.index;
+    } catch (const InputError& e) {
+      m.done = true;
+      if (chunk.points.empty()) throw;
+      m.pending = e;  // deliver the complete points first
+      return true;
+    } catch (const std::exception& e) {
+      // rosbag errors: corrupt chunks, truncated records
+      m.done = true;
+      throw InputError(fmt::format("{}: {}", context, e.what()));
+    }
+    if (!chunk.points.empty()) return true;
+  }
+  return false;
+}
+
+const std::string& BagRecordingReader::topic() const { return impl_->topic; }
+const std::string& BagRecordingReader::datatype() const { return impl_->datatype; }
+const BagRecordingInfo& BagRecordingReader::info() const { return impl_->info; }
+std::uint64_t BagRecordingReader::messages_read() const { return impl_->index; }
+
+// ---------------------------------------------------------------------------------------------
+struct BagRecordingWriter::Impl {
+  std::filesystem::path path;
+  BagWriterOptions options;
+  std::unique_ptr<rosbridge::BagWriter> bag;
+  rosbridge::TypeInfo type;
+  std::vector<Point> pending;
+  bool started = false, closed = false;
+  TimeNs origin = 0, period = 0, window_end = 0;
+  std::uint64_t points = 0, messages = 0;
+
+  void flush() {
+    if (pending.empty()) return;
+    const auto seq = static_cast<std::uint32_t>(messages);
+    const auto bytes = options.format == BagCloudFormat::driver2
+                           ? serialize_cloud(make_driver2_cloud(pending, options.frame_id, seq))
+                           : encode_custom_msg(pending, options.frame_id, seq);
+    bag->write_raw(options.topic, pending.back().t, type, bytes);
+    points += pending.size();
+    ++messages;
+    pending.clear();
+  }
+};
+
+BagRecordingWriter::BagRecordingWriter(const std::filesystem::path& path, const BagWriterOptions& options,
+                                       const BagRecordingInfo& info)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.path = path;
+  m.options = options;
+  if (!(options.message_period_s > 0 && options.message_period_s <= 4.0))
+    throw InputError(
+        fmt::format("{}: message period {} s must lie in (0, 4] s", path.string(), options.message_period_s));
+  m.period = std::max<TimeNs>(1, s_to_ns(options.message_period_s));
+  m.type = options.format == BagCloudFormat::driver2
+               ? rosbridge::point_cloud2_type()
+               : rosbridge::TypeInfo{std::string(kCustomMsgType), std::string(custom_msg_md5()),
+                                     std::string(custom_msg_definition())};
+  try {
+    m.bag = std::make_unique<rosbridge::BagWriter>(path.string());
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: cannot create the bag: {}", path.string(), e.what()));
+  }
+  if (info.sensor || info.sensor_pose) {
+    std::string s;
+    if (info.sensor) s += fmt::format("sensor {}\n", to_string(*info.sensor));
+    if (const auto& p = info.sensor_pose)
+      s += fmt::format("sensor_pose {} {} {} {} {} {}\n", p->position.x(), p->position.y(), p->position.z(),
+                       rad_to_deg(p->roll), rad_to_deg(p->pitch), rad_to_deg(p->yaw));
+    m.bag->write_string(kRecordingInfoTopic, 0, s);
+  }
+}
+
+BagRecordingWriter::~BagRecordingWriter() {
+  try {
+    close();
+  } catch (...) {  // destructors must not throw; close() explicitly to see errors
+  }
+}
+
+void BagRecordingWriter::write(std::span<const Point> points) {
+  Impl& m = *impl_;
+  if (m.closed) throw std::logic_error("BagRecordingWriter: write after close");
+  for (const Point& p : points) {
+    if (p.t < 0) throw std::invalid_argument("BagRecordingWriter: negative point time");
+    if (!m.started) {
+      m.origin = p.t;
+      m.window_end = p.t + m.period;
+      m.started = true;
+    }
+    if (p.t >= m.window_end) {
+      m.flush();
+      m.window_end = m.origin + ((p.t - m.origin) / m.period + 1) * m.period;
+    }
+    m.pending.push_back(p);
+  }
+}
+
+void BagRecordingWriter::write_ground_truth(const Trajectory& truth, double t_begin, double t_end, double rate_hz,
+                                            const std::string& topic, const std::string& frame_id) {
+  const auto n = static_cast<long>(std::floor((t_end - t_begin) * rate_hz + 1e-9));
+  for (long i = 0; i <= n; ++i) {
+    const double t = t_begin + static_cast<double>(i) / rate_hz;
+    if (!truth.available(t)) continue;
+    const Eigen::Vector3d p = truth.position(t);
+    impl_->bag->write_pose(topic, s_to_ns(t), frame_id, static_cast<std::uint32_t>(i), {p.x(), p.y(), p.z()},
+                           truth.yaw(t));
+  }
+}
+
+void BagRecordingWriter::close() {
+  Impl& m = *impl_;
+  if (m.closed) return;
+  m.closed = true;
+  m.flush();
+  m.bag->close();
+}
+
+std::uint64_t BagRecordingWriter::points_written() const { return impl_->points + impl_->pending.size(); }
+std::uint64_t BagRecordingWriter::messages_written() const { return impl_->messages; }
+
+}  // namespace mavtrack
