@@ -1,3 +1,6 @@
 add_executable(mavtrack main.cpp simulate.cpp track.cpp eval.cpp demo.cpp experiment.cpp options.cpp report.cpp)
 target_link_libraries(mavtrack PRIVATE mavtrack_io CLI11::CLI11 TBB::tbb)
 target_compile_definitions(mavtrack PRIVATE MAVTRACK_VERSION="${PROJECT_VERSION}")
+if(MAVTRACK_ROS)
+  target_link_libraries(mavtrack PRIVATE mavtrack_ros)  # .bag input/output (MAVTRACK_HAVE_ROS)
+endif()
