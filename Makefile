@@ -22,7 +22,11 @@ demo: build
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
-bench: build
+# Benchmarks with the PCL baseline: installs the bench profile, then reconfigures to find PCL.
+bench: deps
+	@bash scripts/install-deps.sh bench
+	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+	cmake --build $(BUILD) -j $(JOBS)
 	bash scripts/run-benchmarks.sh $(BUILD)
 
 # Tests under AddressSanitizer + UndefinedBehaviorSanitizer (clang).

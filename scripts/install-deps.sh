@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages mavtrack needs to build and test.
 # Skips the apt work entirely when everything is already present, so re-runs are fast.
-# Usage: scripts/install-deps.sh [core|dev]   (dev adds clang for the sanitizer build)
+# Usage: scripts/install-deps.sh [core|dev|bench]   (dev adds clang for the sanitizer build;
+# bench adds PCL for the benchmarks' baseline and valgrind for their instruction counts)
 set -euo pipefail
 
 profile=${1:-core}
@@ -12,6 +13,9 @@ packages=(
 )
 if [[ "$profile" == dev ]]; then
   packages+=(clang clang-format libclang-rt-14-dev)
+fi
+if [[ "$profile" == bench ]]; then
+  packages+=(libpcl-dev valgrind)
 fi
 
 missing=()
