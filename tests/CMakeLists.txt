@@ -15,3 +15,7 @@ foreach(component core sim io tracker eval cli)
   add_dependencies(${component}_test mavtrack)
   gtest_discover_tests(${component}_test DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The report test decodes the PNG screenshots of headless Chromium.
+find_package(ZLIB REQUIRED)
+target_link_libraries(cli_test PRIVATE ZLIB::ZLIB)
