@@ -1,10 +1,14 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "mavtrack/core/error.hpp"
 #include "mavtrack/io/ply_recording.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/tum.hpp"
 #include "mavtrack/sim/simulator.hpp"
+#ifdef MAVTRACK_HAVE_ROS
+#include "mavtrack/ros/bag_recording.hpp"
+#endif
 #include "options.hpp"
 #include "progress.hpp"
 
@@ -13,14 +17,49 @@ namespace mavtrack::cli {
 void add_simulate(CLI::App& app) {
   struct Args {
     std::string scenario, out;
+    std::string format = "driver2", topic = "/livox/lidar";  // .bag output only
+    double message_rate = 10.0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "simulate", "Simulate a scenario: DIR/recording.ply, DIR/ground_truth.tum and a copy of the scenario");
   cmd->add_option("scenario", args->scenario, "Scenario file (YAML, see docs/FORMATS.md)")->required();
-  cmd->add_option("--out", args->out, "Output directory")->required();
+  cmd->add_option("--out", args->out, "Output directory, or a FILE.bag (ROS 1 bag, docs/ROS.md)")->required();
+  cmd->add_option("--format", args->format, "Bag output: driver2 (PointCloud2) | custommsg (livox_ros_driver)");
+  cmd->add_option("--topic", args->topic, "Bag output: point-cloud topic");
+  cmd->add_option("--message-rate", args->message_rate, "Bag output: messages per second");
   cmd->callback([args] {
     const Scenario scenario = load_scenario(args->scenario);
+    if (std::filesystem::path(args->out).extension() == ".bag") {
+#ifdef MAVTRACK_HAVE_ROS
+      BagWriterOptions opt;
+      const auto format = parse_bag_cloud_format(args->format);
+      if (!format) throw InputError("--format: expected driver2 or custommsg, got '" + args->format + "'");
+      if (!(args->message_rate >= 0.25)) throw InputError("--message-rate: must be at least 0.25 Hz");
+      opt.format = *format;
+      opt.topic = args->topic;
+      opt.message_period_s = 1.0 / args->message_rate;
+      const auto parent = std::filesystem::path(args->out).parent_path();
+      if (!parent.empty()) make_output_dir(parent);
+      BagRecordingWriter writer(args->out, opt, {scenario.sensor.model, scenario.sensor.pose});
+      writer.write_ground_truth(scenario.target.trajectory, 0.0, scenario.duration, 100.0);
+      Simulator sim(scenario);
+      Progress progress("simulate", scenario.duration);
+      PointChunk chunk;
+      while (sim.next(chunk)) {
+        writer.write(chunk);
+        progress.update(ns_to_s(chunk.end()));
+      }
+      writer.close();
+      progress.done();
+      fmt::print("{} points in {} messages ({:.1f} s of {}) -> {} ({}, ground truth on /ground_truth)\n",
+                 writer.points_written(), writer.messages_written(), scenario.duration,
+                 to_string(scenario.sensor.model), args->out, opt.topic);
+      return;
+#else
+      throw InputError(args->out + ": ROS bag output needs a build with -DMAVTRACK_ROS=ON");
+#endif
+    }
     const std::filesystem::path dir(args->out);
     make_output_dir(dir);
     std::filesystem::copy_file(args->scenario, dir / "scenario.yaml",
