@@ -10,6 +10,7 @@ packages=(
   make git ca-certificates g++ cmake ninja-build pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev
+  zlib1g-dev chromium  # the report test: PNG screenshots of report.html in headless Chromium (~130 MB)
 )
 if [[ "$profile" == dev ]]; then
   packages+=(clang clang-format libclang-rt-14-dev)
