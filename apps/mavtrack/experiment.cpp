@@ -1,20 +1,24 @@
 // mavtrack experiment NAME --out DIR: the paper's experiments, reproduced in the simulator, and the
 // real-flight replays; tables as CSV and Markdown, figures as SVG, and DIR/report.html.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <tuple>
 
 #include "commands.hpp"
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/eval/density_study.hpp"
+#include "mavtrack/eval/validation_study.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/svg_plot.hpp"
 #include "mavtrack/io/track_output.hpp"
@@ -34,6 +38,7 @@ struct Context {
   TrackerConfig config;
   std::string mode;
   int threads = 1;
+  bool quick = false;  ///< small grids (smoke tests of the report)
 };
 
 /// One evaluation: a scenario file, optionally with another sensor, in one tracker mode.
@@ -350,24 +355,224 @@ Section real_flights(const Context& ctx) {
   return s;
 }
 
+/// Fraction of `v` satisfying `pred` (0 for an empty sample).
+template <class T, class Pred>
+double fraction(const std::vector<T>& v, Pred pred) {
+  return v.empty() ? 0.0 : static_cast<double>(std::count_if(v.begin(), v.end(), pred)) / static_cast<double>(v.size());
+}
+
+/// Nearest-rank quantile of a sorted sample.
+double quantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return NAN;
+  const auto i = static_cast<std::size_t>(std::floor(q * static_cast<double>(sorted.size() - 1) + 0.5));
+  return sorted[std::min(i, sorted.size() - 1)];
+}
+
+/// The low-frequency validator (the paper's Algorithm 2) on the real Tello and on objects a track
+/// may follow by mistake: IoU distributions per class, the ROC of the IoU alone and with the
+/// dimension check, and the verdict's pass rate vs distance.
+Section validation(const Context& ctx) {
+  ValidationStudyOptions opt;
+  opt.sensors = {SensorModel::horizon, SensorModel::avia};
+  opt.seeds = 3;
+  if (ctx.quick) {
+    opt.sensors = {SensorModel::horizon};
+    opt.distances = {4, 10};
+    opt.speeds = {1.5};
+    opt.seeds = 1;
+  }
+  opt.window_s = ctx.config.lf_window_s;
+  opt.target_size = ctx.config.target_size;
+  opt.target_reflectivity = ctx.config.target_reflectivity;
+  opt.target_fill = ctx.config.target_fill;
+  const ValidatorConfig& vc = ctx.config.validator;
+  const std::vector<ValidationCase> cases = validation_cases(opt);
+  std::vector<ValidationSample> samples(cases.size());
+  tbb::parallel_for(std::size_t{0}, cases.size(),
+                    [&](std::size_t i) { samples[i] = run_validation_case(cases[i], opt, vc); });
+  fmt::print("validation: {} windows done\n", cases.size());
+
+  std::ofstream csv(ctx.out / "validation.csv");
+  csv << "sensor,class,distance_m,speed_mps,seed,in_view,iou,dimensions_ok,valid,observed_points,expected_points,"
+         "observed_voxels,expected_voxels,extent_h_m,extent_v_m,allowed_h_m,allowed_v_m\n";
+  for (const ValidationSample& s : samples) {
+    const ValidationResult& r = s.result;
+    csv << fmt::format("{},{},{:g},{:g},{},{:d},{:.4f},{:d},{:d},{},{:.1f},{},{},{:.3f},{:.3f},{:.3f},{:.3f}\n",
+                       to_string(s.c.sensor), to_string(s.c.cls), s.c.distance, s.c.speed, s.c.seed, s.in_view, r.iou,
+                       r.dimensions_ok, r.valid, r.observed_points, r.expected_points, r.observed_voxels,
+                       r.expected_voxels, r.observed_extent.x(), r.observed_extent.y(), r.allowed_extent.x(),
+                       r.allowed_extent.y());
+  }
+  if (!csv.flush()) throw InputError(fmt::format("{}: cannot write", (ctx.out / "validation.csv").string()));
+
+  Section sec{"validation", "Low-frequency validation: the real MAV vs objects followed by mistake", "", {}, {}};
+  sec.text = fmt::format(
+      "Validation windows of {:g} s (the tracker's LF window) with states at {:g} Hz that follow a Tello (the real "
+      "MAV: reflectivity 0.1-0.6), a wall corner (concave or convex), a column (0.2-0.5 m), a walking 1.7 m person "
+      "or a 0.5 x 0.5 x 0.2 m drone, each placed at random in the field of view (azimuth, height 0.5-1.5 m above "
+      "the floor, heading) at {} distances from {:g} to {:g} m, speeds {} m/s (static objects: as many more seeds) and "
+      "{} seed(s) each; states are the followed object's true path. Windows whose path leaves the field of view are "
+      "not run. "
+      "A window is valid when IoU > {:g} (ValidatorConfig::iou_threshold) and its dimensions match the Tello's. "
+      "TPR: fraction of Tello windows valid; FPR: fraction of distractor windows valid.",
+      opt.window_s, opt.state_rate_hz, opt.distances.size(), opt.distances.front(), opt.distances.back(),
+      fmt::join(opt.speeds, ", "), opt.seeds, vc.iou_threshold);
+
+  std::vector<double> thresholds;
+  for (int i = 0; i <= 100; ++i) thresholds.push_back(0.01 * i);
+  Table per_class{
+      {"sensor", "class", "windows", "IoU median", "IoU 5-95 %", "IoU > threshold", "dimensions ok", "valid"}, {}};
+  Table roc_table{{"sensor", "TPR (IoU alone)", "FPR (IoU alone)", "TPR (IoU + dimensions)", "FPR (IoU + dimensions)",
+                   "AUC (IoU alone)", "AUC (IoU + dimensions)", "TPR (dimensions alone)", "FPR (dimensions alone)",
+                   "distractors over the threshold rejected by dimensions"},
+                  {}};
+  Table by_distance{{"sensor", "class"}, {}};
+  for (double d : opt.distances) by_distance.header.push_back(fmt::format("{:g} m", d));
+  Plot roc;
+  roc.title = "ROC of the LF validator (Tello vs distractors)";
+  roc.x_label = "false positive rate (distractor windows valid)";
+  roc.y_label = "true positive rate (Tello windows valid)";
+  roc.x_min = roc.y_min = 0;
+  roc.x_max = roc.y_max = 1;
+  std::size_t color = 0;
+  for (SensorModel sensor : opt.sensors) {
+    const std::string name(to_string(sensor));
+    std::vector<ValidationSample> mine;
+    for (const ValidationSample& s : samples)
+      if (s.c.sensor == sensor && s.in_view) mine.push_back(s);
+
+    Plot hist;
+    hist.title = fmt::format("IoU of validation windows per followed object ({})", name);
+    hist.x_label = "IoU of observed and expected LF cloud";
+    hist.y_label = "fraction of the class's windows";
+    hist.x_min = 0;
+    hist.x_max = 1;
+    hist.y_min = 0;
+    hist.lines.push_back({fmt::format("threshold {:g}", vc.iou_threshold), vc.iou_threshold, true, "#333"});
+    Plot dist;
+    dist.title = fmt::format("Windows judged valid vs distance ({})", name);
+    dist.x_label = "distance (m)";
+    dist.y_label = "fraction valid";
+    dist.y_min = 0;
+    dist.y_max = 1.05;
+    constexpr int kBins = 20;
+    for (std::size_t k = 0; k < all_validation_classes().size(); ++k) {
+      const ValidationClass cls = all_validation_classes()[k];
+      std::vector<ValidationSample> of;
+      for (const ValidationSample& s : mine)
+        if (s.c.cls == cls) of.push_back(s);
+      std::vector<double> ious;
+      for (const ValidationSample& s : of) ious.push_back(s.result.iou);
+      std::sort(ious.begin(), ious.end());
+      per_class.rows.push_back(
+          {name, std::string(to_string(cls)), std::to_string(of.size()), fmt::format("{:.3f}", quantile(ious, 0.5)),
+           fmt::format("{:.3f}-{:.3f}", quantile(ious, 0.05), quantile(ious, 0.95)),
+           fmt::format("{:.2f}",
+                       fraction(of, [&](const ValidationSample& s) { return s.result.iou > vc.iou_threshold; })),
+           fmt::format("{:.2f}", fraction(of, [](const ValidationSample& s) { return s.result.dimensions_ok; })),
+           fmt::format("{:.2f}", fraction(of, [](const ValidationSample& s) { return s.result.valid; }))});
+      // Histogram as a step line over kBins bins of IoU.
+      PlotSeries h;
+      h.label = std::string(to_string(cls));
+      h.color = kColors[k];
+      h.width = cls == ValidationClass::tello ? 2.5 : 1.5;
+      std::vector<int> count(kBins, 0);
+      for (double x : ious) ++count[std::min(kBins - 1, static_cast<int>(x * kBins))];
+      for (int b = 0; b < kBins; ++b) {
+        const double f = ious.empty() ? 0.0 : static_cast<double>(count[b]) / static_cast<double>(ious.size());
+        h.x.insert(h.x.end(), {static_cast<double>(b) / kBins, static_cast<double>(b + 1) / kBins});
+        h.y.insert(h.y.end(), {f, f});
+      }
+      hist.series.push_back(h);
+      PlotSeries pd;
+      pd.label = h.label;
+      pd.color = h.color;
+      pd.width = h.width;
+      std::vector<std::string> row{name, h.label};
+      for (double d : opt.distances) {
+        std::vector<ValidationSample> at;
+        for (const ValidationSample& s : of)
+          if (s.c.distance == d) at.push_back(s);
+        const double f = fraction(at, [](const ValidationSample& s) { return s.result.valid; });
+        pd.x.push_back(d);
+        pd.y.push_back(at.empty() ? NAN : f);
+        row.push_back(at.empty() ? "-" : fmt::format("{:.2f}", f));
+      }
+      dist.series.push_back(pd);
+      by_distance.rows.push_back(row);
+    }
+    const std::string hist_file = fmt::format("validation_iou_{}.svg", name);
+    const std::string dist_file = fmt::format("validation_distance_{}.svg", name);
+    write_svg(hist, ctx.out / hist_file);
+    write_svg(dist, ctx.out / dist_file);
+    sec.figures.push_back(hist_file);
+    sec.figures.push_back(dist_file);
+
+    const std::vector<RocPoint> iou_only = roc_curve(mine, thresholds, false);
+    const std::vector<RocPoint> with_dims = roc_curve(mine, thresholds, true);
+    const RocPoint a = roc_point(mine, vc.iou_threshold, false), b = roc_point(mine, vc.iou_threshold, true);
+    const RocPoint dims = roc_point(mine, -1.0, true);  // every IoU passes: the dimension check alone
+    std::vector<ValidationSample> negatives;
+    for (const ValidationSample& s : mine)
+      if (s.c.cls != ValidationClass::tello) negatives.push_back(s);
+    const double dims_only = fraction(negatives, [&](const ValidationSample& s) {
+      return s.result.iou > vc.iou_threshold && !s.result.dimensions_ok;
+    });
+    roc_table.rows.push_back({name, fmt::format("{:.3f}", a.tpr), fmt::format("{:.3f}", a.fpr),
+                              fmt::format("{:.3f}", b.tpr), fmt::format("{:.3f}", b.fpr),
+                              fmt::format("{:.3f}", roc_auc(iou_only)), fmt::format("{:.3f}", roc_auc(with_dims)),
+                              fmt::format("{:.3f}", dims.tpr), fmt::format("{:.3f}", dims.fpr),
+                              fmt::format("{:.3f}", dims_only)});
+    fmt::print(
+        "validation {}: threshold {:g}: IoU alone TPR {:.3f} FPR {:.3f}; with dimension check TPR {:.3f} FPR {:.3f}\n",
+        name, vc.iou_threshold, a.tpr, a.fpr, b.tpr, b.fpr);
+    for (const auto& [curve, dashed, label] :
+         {std::tuple{&iou_only, true, "IoU alone"}, std::tuple{&with_dims, false, "IoU + dimensions"}}) {
+      PlotSeries c;
+      c.label = fmt::format("{}, {}", name, label);
+      c.color = kColors[color];
+      c.dashed = dashed;
+      for (const RocPoint& p : *curve) {
+        c.x.push_back(p.fpr);
+        c.y.push_back(p.tpr);
+      }
+      roc.series.push_back(c);
+    }
+    PlotSeries op;
+    op.label = fmt::format("{}: threshold {:g}", name, vc.iou_threshold);
+    op.color = kColors[color];
+    op.points = true;
+    op.width = 5;
+    op.x = {a.fpr, b.fpr};
+    op.y = {a.tpr, b.tpr};
+    roc.series.push_back(op);
+    ++color;
+  }
+  write_svg(roc, ctx.out / "validation_roc.svg");
+  sec.figures.insert(sec.figures.begin(), "validation_roc.svg");
+  sec.tables = {roc_table, per_class, by_distance};
+  return sec;
+}
 }  // namespace
 
 void add_experiment(CLI::App& app) {
   struct Args {
     std::string name, out, config, mode = "adaptive", scenarios = "config/scenarios";
     int jobs = 0;
+    bool quick = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("experiment", "Run the experiments; tables, figures and DIR/report.html");
   cmd->add_option("name", args->name,
-                  "density | speed | trajectories | sensors | real-flights | all (see docs/RESULTS.md)")
+                  "density | speed | trajectories | sensors | real-flights | validation | all (see docs/RESULTS.md)")
       ->required()
-      ->check(CLI::IsMember({"density", "speed", "trajectories", "sensors", "real-flights", "all"}));
+      ->check(CLI::IsMember({"density", "speed", "trajectories", "sensors", "real-flights", "validation", "all"}));
   cmd->add_option("--out", args->out, "Output directory")->required();
   cmd->add_option("--config", args->config, "Tracker configuration (YAML)");
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ (sensors, real-flights)");
   cmd->add_option("--scenarios", args->scenarios, "Scenario folder (default config/scenarios)");
   cmd->add_option("--jobs", args->jobs, "Parallel runs (default: all cores)");
+  cmd->add_flag("--quick", args->quick, "Small grids for a quick check of the report (validation)");
   cmd->callback([args] {
     Context ctx;
     ctx.config = make_config(args->config, "");
@@ -375,14 +580,13 @@ void add_experiment(CLI::App& app) {
     ctx.mode = args->mode;
     ctx.out = args->out;
     ctx.scenarios = args->scenarios;
+    ctx.quick = args->quick;
     ctx.threads = args->jobs > 0 ? args->jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     make_output_dir(ctx.out);
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, ctx.threads);
-    const std::vector<std::pair<std::string, Section (*)(const Context&)>> all{{"density", density},
-                                                                               {"speed", speed},
-                                                                               {"trajectories", trajectories},
-                                                                               {"sensors", sensors},
-                                                                               {"real-flights", real_flights}};
+    const std::vector<std::pair<std::string, Section (*)(const Context&)>> all{
+        {"density", density},           {"speed", speed},          {"trajectories", trajectories}, {"sensors", sensors},
+        {"real-flights", real_flights}, {"validation", validation}};
     std::vector<Section> sections;
     for (const auto& [name, run] : all) {
       if (args->name != "all" && args->name != name) continue;
