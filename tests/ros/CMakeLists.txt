@@ -9,3 +9,10 @@ target_compile_definitions(ros_test PRIVATE
   MAVTRACK_CLI="$<TARGET_FILE:mavtrack>")
 add_dependencies(ros_test mavtrack)
 gtest_discover_tests(ros_test DISCOVERY_TIMEOUT 60)
+
+# The node against a real roscore on its own port (about 15 s; every process stopped by PID).
+add_test(NAME ros.roscore_node
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/roscore_test.sh $<TARGET_FILE:mavtrack> $<TARGET_FILE:mavtrack_node>
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(ros.roscore_node PROPERTIES TIMEOUT 60)
+add_dependencies(ros_test mavtrack_node)
