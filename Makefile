@@ -2,6 +2,8 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
+# The default build includes the ROS 1 bag library, node and tests (docs/ROS.md).
+ROS_FLAGS ?= -DMAVTRACK_ROS=ON
 
 .PHONY: all deps build demo test bench asan format format-check clean
 
@@ -11,7 +13,7 @@ deps:
 	@bash scripts/install-deps.sh
 
 $(BUILD)/build.ninja: | deps
-	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(ROS_FLAGS) $(CMAKE_FLAGS)
 
 build: deps $(BUILD)/build.ninja
 	cmake --build $(BUILD) -j $(JOBS)
@@ -25,7 +27,7 @@ test: build
 # Benchmarks with the PCL baseline: installs the bench profile, then reconfigures to find PCL.
 bench: deps
 	@bash scripts/install-deps.sh bench
-	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(ROS_FLAGS) $(CMAKE_FLAGS)
 	cmake --build $(BUILD) -j $(JOBS)
 	bash scripts/run-benchmarks.sh $(BUILD)
 
@@ -33,7 +35,7 @@ bench: deps
 asan:
 	@bash scripts/install-deps.sh dev
 	CC=clang CXX=clang++ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DMAVTRACK_SANITIZE=ON -DMAVTRACK_WERROR=ON -DMAVTRACK_BENCH=OFF $(CMAKE_FLAGS)
+	  -DMAVTRACK_SANITIZE=ON -DMAVTRACK_WERROR=ON -DMAVTRACK_BENCH=OFF -DMAVTRACK_ROS=OFF $(CMAKE_FLAGS)
 	cmake --build build-asan -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir build-asan --output-on-failure -j $(JOBS) -LE slow
