@@ -127,7 +127,7 @@ Section density(const Context& ctx) {
     fmt::print("density: {} done\n", to_string(sensors[i]));
     std::fflush(stdout);
   });
-  Section s{"density", "Points on the MAV vs distance and integration time", "", {}, {}};
+  Section s{"density", "Points on the MAV vs distance and integration time", "", {}, {}, {}};
   s.text =
       "Five Tellos (reflectivity 10 %) hover across the field of view at each distance; the returns inside each "
       "MAV's box (grown by 3 sigma of range noise) are counted per integration window (mean and +-1 standard "
@@ -246,7 +246,7 @@ Section speed(const Context& ctx) {
     plot.series.push_back(ideal);
   }
   write_svg(plot, ctx.out / "speed.svg");
-  Section s{"speed", "Distance between consecutive detections vs speed", "", {t}, {"speed.svg"}};
+  Section s{"speed", "Distance between consecutive detections vs speed", "", {t}, {"speed.svg"}, {}};
   s.text =
       "A Tello crosses the Horizon's field of view at 8 m at constant speed; the tracker runs at a fixed frame rate. "
       "Cells give the mean distance between consecutive detections and, in brackets, the persistence; 'lost' "
@@ -288,7 +288,7 @@ Section trajectories(const Context& ctx) {
          {"fixed:1", "fixed:2", "fixed:5", "fixed:10", "fixed:20", "fixed:50", "fixed:100", "adaptive"})
       jobs.push_back({ctx.scenarios / (std::string(name) + ".yaml"), name, mode, std::nullopt});
   const std::vector<Row> rows = run_jobs(jobs, ctx);
-  Section s{"trajectories", "Fixed frame rates vs adaptive integration", "", {}, {}};
+  Section s{"trajectories", "Fixed frame rates vs adaptive integration", "", {}, {}, {}};
   s.text =
       "The paper's two flights with a Livox Horizon: four revolutions of a 1.5 m circle near the arena wall "
       "(config/scenarios/arena_circle.yaml) and the open-area flight from 2 to 17 m with speed changes "
@@ -306,7 +306,7 @@ Section sensors(const Context& ctx) {
     for (SensorModel m : {SensorModel::horizon, SensorModel::avia, SensorModel::mid40, SensorModel::mid360})
       jobs.push_back({ctx.scenarios / (std::string(name) + ".yaml"), name, ctx.mode, m});
   const std::vector<Row> rows = run_jobs(jobs, ctx);
-  Section s{"sensors", "The same flights with other sensors", "", {}, {}};
+  Section s{"sensors", "The same flights with other sensors", "", {}, {}, {}};
   s.text =
       "The circle and open-area flights with the Horizon replaced by an Avia, a Mid-40 and a Mid-360 at the same "
       "pose (adaptive integration).";
@@ -327,7 +327,7 @@ Section real_flights(const Context& ctx) {
   std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
     return std::tie(a.sensor, a.flight) < std::tie(b.sensor, b.flight);
   });
-  Section s{"real-flights", "Real motion-capture flights replayed", "", {}, {}};
+  Section s{"real-flights", "Real motion-capture flights replayed", "", {}, {}, {}};
   s.text =
       "The eight motion-capture flights of the shared data (DJI Tello, Autel EVO-class and Holybro X500-class "
       "drones) replayed in the simulator for a Livox Avia at the dataset's lidar position, a Horizon beside the "
@@ -405,7 +405,7 @@ Section validation(const Context& ctx) {
   }
   if (!csv.flush()) throw InputError(fmt::format("{}: cannot write", (ctx.out / "validation.csv").string()));
 
-  Section sec{"validation", "Low-frequency validation: the real MAV vs objects followed by mistake", "", {}, {}};
+  Section sec{"validation", "Low-frequency validation: the real MAV vs objects followed by mistake", "", {}, {}, {}};
   sec.text = fmt::format(
       "Validation windows of {:g} s (the tracker's LF window) with states at {:g} Hz that follow a Tello (the real "
       "MAV: reflectivity 0.1-0.6), a wall corner (concave or convex), a column (0.2-0.5 m), a walking 1.7 m person "
@@ -547,6 +547,40 @@ Section validation(const Context& ctx) {
     op.y = {a.tpr, b.tpr};
     roc.series.push_back(op);
     ++color;
+  }
+  // Interactive views of three windows: what the validator compares (the cloud near the track).
+  const auto closest = [](const std::vector<double>& v, double x) {
+    return *std::min_element(v.begin(), v.end(), [&](double a, double b) { return std::abs(a - x) < std::abs(b - x); });
+  };
+  for (ValidationClass cls : {ValidationClass::tello, ValidationClass::person, ValidationClass::corner}) {
+    ValidationCase c;
+    c.cls = cls;
+    c.sensor = opt.sensors.front();
+    c.distance = closest(opt.distances, 8.0);
+    c.speed = is_static(cls) ? 0.0 : closest(opt.speeds, 1.5);
+    const ValidationWindow w = simulate_validation_window(c, opt);
+    if (!w.in_view) continue;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const StateSample& st : w.states) centre += st.p;
+    centre /= static_cast<double>(w.states.size());
+    std::string points, track;
+    for (const WorldPoint& p : w.points) {
+      const Eigen::Vector3d q = p.p.cast<double>() - centre;
+      const bool near = std::any_of(w.states.begin(), w.states.end(),
+                                    [&](const StateSample& st) { return (p.p.cast<double>() - st.p).norm() < 1.0; });
+      if (near) points += fmt::format("{}[{:.3f},{:.3f},{:.3f}]", points.empty() ? "" : ",", q.x(), q.y(), q.z());
+    }
+    for (const StateSample& st : w.states) {
+      const Eigen::Vector3d q = st.p - centre;
+      track += fmt::format("{}[{:.3f},{:.3f},{:.3f}]", track.empty() ? "" : ",", q.x(), q.y(), q.z());
+    }
+    const ValidationResult r = run_validation_case(c, opt, vc).result;
+    sec.views.push_back(view_markup(
+        "[" + points + "]", "[" + track + "]",
+        fmt::format("{} at {:g} m, {:g} m/s ({}): the {:g} s LF cloud within 1 m of the validated track (red; "
+                    "the object's true path), IoU {:.3f}, dimensions {}, {}.",
+                    to_string(cls), c.distance, c.speed, to_string(c.sensor), opt.window_s, r.iou,
+                    r.dimensions_ok ? "ok" : "too large", r.valid ? "valid" : "rejected")));
   }
   write_svg(roc, ctx.out / "validation_roc.svg");
   sec.figures.insert(sec.figures.begin(), "validation_roc.svg");

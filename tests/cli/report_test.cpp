@@ -182,12 +182,30 @@ TEST_F(Report, WritesTheValidationFiguresAndTables) {
   for (std::size_t at = 0; (at = page.find("<svg", at)) != std::string::npos; ++at) ++svgs;
   EXPECT_EQ(svgs, 3u);
   EXPECT_EQ(page.find("\"plotarea\""), std::string::npos);
+  // The interactive views of three validation windows, with their cloud and track.
+  std::size_t views = 0;
+  for (std::size_t at = 0; (at = page.find("<canvas class=\"mavtrack-view\"", at)) != std::string::npos; ++at) ++views;
+  EXPECT_EQ(views, 3u);
+  EXPECT_NE(page.find("data-view='{\"points\":[["), std::string::npos);
   EXPECT_TRUE(fs::exists(*dir_ / "out" / "validation.csv"));
   EXPECT_TRUE(fs::exists(*dir_ / "out" / "validation.md"));
 }
 
+// The page without the bodies of its inline scripts (three.js mentions src and href in code).
+std::string without_scripts(const std::string& page) {
+  std::string out;
+  std::size_t at = 0;
+  for (std::size_t open; (open = page.find("<script", at)) != std::string::npos;) {
+    const std::size_t tag_end = page.find('>', open), close = page.find("</script>", open);
+    if (tag_end == std::string::npos || close == std::string::npos) break;
+    out += page.substr(at, tag_end + 1 - at);  // the tag itself stays: a src attribute would show
+    at = close;
+  }
+  return out + page.substr(at);
+}
+
 TEST_F(Report, IsSelfContained) {
-  const std::string page = slurp(html());
+  const std::string page = without_scripts(slurp(html()));
   // Every reference is in-page (#id) or inline (data:); nothing to fetch, nothing to import.
   const std::regex ref(R"re((?:src|href)\s*=\s*(?:"([^"]*)"|'([^']*)'|([^\s>]+)))re", std::regex::icase);
   int refs = 0;
