@@ -10,7 +10,7 @@ packages=(
   make git ca-certificates g++ cmake ninja-build pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev
-  zlib1g-dev chromium  # the report test: PNG screenshots of report.html in headless Chromium (~130 MB)
+  zlib1g-dev chromium libjs-three  # report test: headless Chromium screenshots (~130 MB); 3D views
   # ROS 1 (docs/ROS.md): bag library, node, and roscore/rosbag for the end-to-end test
   librosbag-storage-dev libroscpp-dev libtopic-tools-dev libstd-msgs-dev libsensor-msgs-dev
   libgeometry-msgs-dev libnav-msgs-dev libvisualization-msgs-dev libdiagnostic-msgs-dev ros-core
