@@ -394,11 +394,9 @@ void Tracker::run_frame(Stream& s) {
   // A frame is accepted with any MAV-sized cluster (the extractor's size test) of at least
   // min_cluster_points: the density model may over-predict (a dark MAV, the sparse centre of a
   // Livox pattern), and a rule requiring its count would reject every frame the online
-  // calibration needs to correct it. A cluster below half the expected count (capped at the
-  // stream's minimum) is weak evidence: it must also pass the innovation test.
-  const double expected = density_.expected_points(distance, s.integration_s, pred.v().norm());
-  const int required =
-      std::min(s.min_points, std::max(config_.min_cluster_points, static_cast<int>(std::ceil(0.5 * expected))));
+  // calibration needs to correct it. A cluster below the stream's minimum count is weak evidence
+  // (a few noise returns of the ground or a wall are MAV-sized too): it must also pass the
+  // innovation test.
   const bool searching = status_ == TrackStatus::lost;
   const Extraction* exp = nullptr;
   if (searching) {
@@ -458,11 +456,10 @@ void Tracker::run_frame(Stream& s) {
     const Eigen::Matrix3d S = at.P.topLeftCorner<3, 3>() + m.R;
     const double nis = y.dot(S.ldlt().solve(y));
     // The innovation test guards single points (one return inside a gate of several sigma may be
-    // clutter) and the grown gates of coasting and lost tracks. While tracking, a cluster of MAV
-    // size in the capped gate is the MAV even when a manoeuvre has made the prediction
-    // overconfident; rejecting it would lose the track.
-    const bool consistent =
-        nis <= config_.nis_gate || (status_ == TrackStatus::tracking && ex.points > 1 && ex.points >= required);
+    // clutter) and the grown gates of coasting and lost tracks. While tracking, a MAV-sized
+    // cluster with the stream's full count in the capped gate is the MAV even when a manoeuvre
+    // has made the prediction overconfident; rejecting it would lose the track.
+    const bool consistent = nis <= config_.nis_gate || (status_ == TrackStatus::tracking && ex.points >= s.min_points);
     if (searching && (stale_ || !consistent)) {
       // A fix the motion model cannot explain (or no velocity left): restart the filter on it.
       kf_.initialize(m.t, m.z, Eigen::Vector3d::Zero(), std::sqrt(m.R.trace()), config_.initial_vel_sigma);
