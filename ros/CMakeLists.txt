@@ -6,3 +6,6 @@ target_link_libraries(mavtrack_node_ros PUBLIC mavtrack_ros_bridge)
 
 add_executable(mavtrack_node mavtrack_node.cpp)
 target_link_libraries(mavtrack_node PRIVATE mavtrack_ros mavtrack_node_ros)
+
+# roslaunch finds nodes through a package: the build's ros/ directory is one.
+configure_file(package.xml.in ${CMAKE_CURRENT_BINARY_DIR}/package.xml @ONLY)

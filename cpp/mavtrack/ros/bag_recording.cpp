@@ -165,6 +165,12 @@ const std::string& BagRecordingReader::datatype() const { return impl_->datatype
 const BagRecordingInfo& BagRecordingReader::info() const { return impl_->info; }
 std::uint64_t BagRecordingReader::messages_read() const { return impl_->index; }
 
+Recording open_bag_recording(const std::filesystem::path& path, const std::string& topic) {
+  auto reader = std::make_unique<BagRecordingReader>(path, topic);
+  RecordingInfo info{"bag", reader->info().sensor, reader->info().sensor_pose};
+  return Recording{std::move(reader), std::move(info)};
+}
+
 // ---------------------------------------------------------------------------------------------
 struct BagRecordingWriter::Impl {
   std::filesystem::path path;

@@ -16,6 +16,7 @@
 #include "mavtrack/core/point.hpp"
 #include "mavtrack/core/pose.hpp"
 #include "mavtrack/core/sensor_spec.hpp"
+#include "mavtrack/io/recording.hpp"
 #include "mavtrack/sim/trajectory.hpp"
 
 namespace mavtrack {
@@ -58,6 +59,9 @@ class BagRecordingReader : public PointSource {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// A bag as a Recording (format "bag") for the front ends that open any recording.
+Recording open_bag_recording(const std::filesystem::path& path, const std::string& topic = "");
 
 enum class BagCloudFormat { driver2, custommsg };
 /// "driver2" | "custommsg"; nullopt otherwise.
