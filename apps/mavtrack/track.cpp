@@ -6,7 +6,7 @@
 
 #include "commands.hpp"
 #include "mavtrack/core/error.hpp"
-#include "mavtrack/io/ply_recording.hpp"
+#include "mavtrack/io/recording.hpp"
 #include "mavtrack/io/track_output.hpp"
 #include "options.hpp"
 #include "progress.hpp"
@@ -46,7 +46,7 @@ void add_track(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("track", "Track the MAV in a recording");
-  cmd->add_option("input", args->input, "Recording (PLY with per-point time, see docs/FORMATS.md)")->required();
+  cmd->add_option("input", args->input, "Recording: PLY, PCD, LVX/LVX2 or KITTI .bin (docs/FORMATS.md)")->required();
   cmd->add_option("--init", args->init, "Initial MAV position X,Y,Z (m, world frame)")->required();
   cmd->add_option("--config", args->config, "Tracker configuration (YAML, defaults: config/tracker.yaml)");
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ");
@@ -54,10 +54,13 @@ void add_track(CLI::App& app) {
   cmd->callback([args] {
     TrackerConfig cfg = make_config(args->config, args->mode);
     const Eigen::Vector3d init = parse_vector3(args->init, "--init");
-    PlyRecordingReader reader(args->input);
+    RecordingOptions ropt;
+    ropt.sensor = cfg.sensor;  // gives frames without per-point times the configured model's timing
+    Recording recording = open_recording(args->input, ropt);
+    PointSource& reader = *recording.source;
     // The recording's own sensor description wins over the configuration's defaults.
-    if (reader.info().sensor) cfg.sensor = *reader.info().sensor;
-    if (reader.info().sensor_pose) cfg.sensor_pose = *reader.info().sensor_pose;
+    if (recording.info.sensor) cfg.sensor = *recording.info.sensor;
+    if (recording.info.sensor_pose) cfg.sensor_pose = *recording.info.sensor_pose;
     const std::filesystem::path dir(args->out);
     make_output_dir(dir);
 
