@@ -58,7 +58,7 @@ struct BaselineFrame {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   double radius = 0, z_lo = 0, z_hi = 0;
   FrameResult result;
-  double wall_s = 0;  ///< time of the pipeline on this frame
+  double cpu_s = 0, wall_s = 0;  ///< thread CPU and wall time of the pipeline on this frame
 };
 
 struct BaselineRun {

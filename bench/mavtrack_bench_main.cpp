@@ -3,13 +3,16 @@
 // held in memory; `stream` measures peak memory while streaming straight from the simulator.
 // Output is Markdown (docs/PERFORMANCE.md is assembled from it by scripts/run-benchmarks.sh).
 #include <fmt/format.h>
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <new>
 #include <optional>
 
 #include "baseline.hpp"
@@ -29,13 +32,46 @@
 #define MAVTRACK_INSTRUMENT_END()
 #endif
 
+// Live heap bytes and their peak, counted by the replaced global operator new/delete below: the
+// tracker's own memory, separate from the process's (binary, libraries, the simulator's input).
+namespace {
+std::size_t g_live = 0, g_peak = 0;
+}  // namespace
+
+void* operator new(std::size_t n) {
+  void* p = std::malloc(n == 0 ? 1 : n);
+  if (!p) throw std::bad_alloc();
+  g_live += malloc_usable_size(p);
+  g_peak = std::max(g_peak, g_live);
+  return p;
+}
+void operator delete(void* p) noexcept {
+  if (!p) return;
+  g_live -= malloc_usable_size(p);
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete[](void* p) noexcept { operator delete(p); }
+void operator delete[](void* p, std::size_t) noexcept { operator delete(p); }
+
+// The measured runs stay separate functions (callgrind attributes their instructions by name); GCC
+// would otherwise fold the two identical baseline runs into one.
+#if defined(__clang__)
+#define MAVTRACK_MEASURED [[gnu::noinline]]
+#else
+#define MAVTRACK_MEASURED [[gnu::noipa]]
+#endif
+
 namespace mavtrack::bench {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Per emitted estimate (or validation): thread CPU and wall time of the process() call that
+// emitted it, and the CPU time plus the wait for the packet that closed the frame.
 struct Latencies {
-  std::vector<double> compute_s, e2e_s;  // process() call; plus the wait for the closing packet
+  std::vector<double> cpu_s, wall_s, e2e_s;
 };
 
 struct OursRun {
@@ -75,11 +111,12 @@ TrackerConfig tracker_config(const Workload& w, std::optional<double> lf_window)
 }
 
 // The tracker as a driver feeds it: one call per `chunk` points (a Livox packet holds ~100),
-// outputs taken after every call. The call's wall time is the compute latency of everything it
-// emitted; the sensor time from a frame's end to the last point of the packet that closed it is
-// the wait for that packet.
-[[gnu::noinline]] OursRun run_ours(const Workload& w, std::span<const Point> points, const TrackerConfig& cfg,
-                                   std::size_t chunk) {
+// outputs taken after every call. With `timed`, the call's time is the compute latency of
+// everything it emitted (thread CPU time: on a shared machine the wall time also holds the time
+// the thread was preempted); the sensor time from a frame's end to the last point of the packet
+// that closed it is the wait for that packet. Untimed runs measure throughput without the clocks.
+MAVTRACK_MEASURED OursRun run_ours(const Workload& w, std::span<const Point> points, const TrackerConfig& cfg,
+                                   std::size_t chunk, bool timed) {
   OursRun out;
   out.estimates.reserve(static_cast<std::size_t>(w.scenario.duration * 200) + 16);
   const double cpu0 = thread_cpu_s();
@@ -88,44 +125,55 @@ TrackerConfig tracker_config(const Workload& w, std::optional<double> lf_window)
   const Trajectory& truth = w.scenario.target.trajectory;
   tracker.initialize(0, truth.position(0), truth.velocity(0));
   for (const Estimate& e : tracker.take_estimates()) out.estimates.push_back(e);
-  auto collect = [&](double call_s, TimeNs packet_end) {
+  auto record = [&](Latencies& l, double cpu, double wall, TimeNs wait) {
+    if (!timed) return;
+    l.cpu_s.push_back(cpu);
+    l.wall_s.push_back(wall);
+    l.e2e_s.push_back(cpu + ns_to_s(std::max<TimeNs>(wait, 0)));
+  };
+  auto collect = [&](double cpu, double wall, TimeNs packet_end) {
     for (const Estimate& e : tracker.take_estimates()) {
-      Latencies& l = e.stream == StreamId::hf ? out.hf : out.mf;
-      l.compute_s.push_back(call_s);
-      l.e2e_s.push_back(call_s + ns_to_s(std::max<TimeNs>(packet_end - e.t, 0)));
+      record(e.stream == StreamId::hf ? out.hf : out.mf, cpu, wall, packet_end - e.t);
       out.estimates.push_back(e);
     }
     for (const ValidationResult& v : tracker.take_validations()) {
       // Validations run every lf_period_s from the start; v.t_end is the window's last state.
       const TimeNs period = s_to_ns(cfg.lf_period_s);
       const TimeNs event = (v.t_end + period - 1) / period * period;
-      out.lf.compute_s.push_back(call_s);
-      out.lf.e2e_s.push_back(call_s + ns_to_s(std::max<TimeNs>(packet_end - event, 0)));
+      record(out.lf, cpu, wall, packet_end - event);
       ++out.validations;
     }
   };
+  auto call = [&](auto&& f, TimeNs packet_end) {
+    if (!timed) {
+      f();
+      collect(0, 0, packet_end);
+      return;
+    }
+    const double c0 = thread_cpu_s();
+    const auto w0 = Clock::now();
+    f();
+    const double wall = std::chrono::duration<double>(Clock::now() - w0).count();
+    collect(thread_cpu_s() - c0, wall, packet_end);
+  };
   for (std::size_t i = 0; i < points.size(); i += chunk) {
     const std::span<const Point> c = points.subspan(i, std::min(chunk, points.size() - i));
-    const auto t0 = Clock::now();
-    tracker.process(c);
-    collect(std::chrono::duration<double>(Clock::now() - t0).count(), c.back().t);
+    call([&] { tracker.process(c); }, c.back().t);
   }
-  const auto t0 = Clock::now();
-  tracker.finish();
-  collect(std::chrono::duration<double>(Clock::now() - t0).count(), points.empty() ? 0 : points.back().t);
+  call([&] { tracker.finish(); }, points.empty() ? 0 : points.back().t);
   out.decisions = tracker.take_decisions();
   out.cpu_s = thread_cpu_s() - cpu0;
   out.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   return out;
 }
 
-[[gnu::noinline]] BaselineRun run_pcl_baseline(std::span<const Point> points, std::span<const Frame> frames,
+MAVTRACK_MEASURED BaselineRun run_pcl_baseline(std::span<const Point> points, std::span<const Frame> frames,
                                                const BaselineConfig& bc, const Workload& w, Pipeline& pipe) {
   const Trajectory& truth = w.scenario.target.trajectory;
   return run_baseline(points, frames, bc, 0, truth.position(0), truth.velocity(0), pipe);
 }
 
-[[gnu::noinline]] BaselineRun run_one_pass_baseline(std::span<const Point> points, std::span<const Frame> frames,
+MAVTRACK_MEASURED BaselineRun run_one_pass_baseline(std::span<const Point> points, std::span<const Frame> frames,
                                                     const BaselineConfig& bc, const Workload& w, Pipeline& pipe) {
   const Trajectory& truth = w.scenario.target.trajectory;
   return run_baseline(points, frames, bc, 0, truth.position(0), truth.velocity(0), pipe);
@@ -161,7 +209,7 @@ void cmd_run(const RunOptions& o) {
   const TrackerConfig cfg = tracker_config(w, o.lf_window);
 
   MAVTRACK_INSTRUMENT_BEGIN();
-  const OursRun ours = run_ours(w, points, cfg, o.chunk);
+  const OursRun ours = run_ours(w, points, cfg, o.chunk, false);
   const std::vector<Frame> frames = tracker_frames(ours, points.empty() ? 0 : points.back().t);
   const Metrics m_ours = score_track(track_samples(ours.estimates), w.scenario.target.trajectory, 0, duration);
 
@@ -177,6 +225,7 @@ void cmd_run(const RunOptions& o) {
     pcl = run_pcl_baseline(points, frames, bc, w, *pcl_pipe);
   if (o.baseline == "all" || o.baseline == "onepass") one = run_one_pass_baseline(points, frames, bc, w, *one_pipe);
   MAVTRACK_INSTRUMENT_END();
+  const OursRun timed = run_ours(w, points, cfg, o.chunk, true);
   if (pcl && o.baseline == "all") agree = compare(points, *pcl, *one_pipe);
 
   fmt::print("### {}: {}\n\n", w.name, w.description);
@@ -207,19 +256,25 @@ void cmd_run(const RunOptions& o) {
         "with a different neighbour count.",
         agree->max_diff_m * 1e3, agree->compared, agree->mismatched);
   if (!pcl_pipe) fmt::print("(built without PCL: no PCL baseline)");
-  fmt::print("\n\n| stream | frames | compute p50 / p99 / max (ms) | frame end to estimate p50 / p99 / max (ms) |\n");
-  fmt::print("|---|---:|---:|---:|\n");
+  fmt::print(
+      "\n\nLatency per frame (p50 / p99 / max, ms): compute = thread CPU time of the call that emitted the "
+      "estimate; frame end to estimate = that plus the wait for the packet that closed the frame.\n\n");
+  fmt::print("| stream | frames | compute | wall (incl. preemption) | frame end to estimate |\n");
+  fmt::print("|---|---:|---:|---:|---:|\n");
   auto lat = [&](const char* name, const Latencies& l) {
-    fmt::print("| {} | {} | {} | {} |\n", name, l.compute_s.size(), ms3(l.compute_s), ms3(l.e2e_s));
+    fmt::print("| {} | {} | {} | {} | {} |\n", name, l.cpu_s.size(), ms3(l.cpu_s), ms3(l.wall_s), ms3(l.e2e_s));
   };
-  lat("mavtrack HF", ours.hf);
-  lat("mavtrack MF", ours.mf);
-  lat("mavtrack LF validation", ours.lf);
+  lat("mavtrack HF", timed.hf);
+  lat("mavtrack MF", timed.mf);
+  lat("mavtrack LF validation", timed.lf);
   auto base_lat = [&](const char* name, const BaselineRun& b, StreamId id) {
-    std::vector<double> v;
+    std::vector<double> cpu, wall;
     for (const BaselineFrame& f : b.frames)
-      if (f.frame.stream == id) v.push_back(f.wall_s);
-    fmt::print("| {} | {} | {} | - |\n", name, v.size(), ms3(v));
+      if (f.frame.stream == id) {
+        cpu.push_back(f.cpu_s);
+        wall.push_back(f.wall_s);
+      }
+    fmt::print("| {} | {} | {} | {} | - |\n", name, cpu.size(), ms3(cpu), ms3(wall));
   };
   if (pcl) {
     base_lat("PCL baseline HF", *pcl, StreamId::hf);
@@ -232,8 +287,8 @@ void cmd_run(const RunOptions& o) {
     std::ofstream s(o.kv, std::ios::app);
     const std::string k = o.lf_window ? fmt::format("{}.lf{:g}", w.name, *o.lf_window) : w.name;
     s << fmt::format("{}.points={}\n{}.ours_pts_per_s={:.6g}\n{}.hf_p99_ms={:.6g}\n{}.hf_e2e_p99_ms={:.6g}\n", k, n, k,
-                     n / ours.cpu_s, k, 1e3 * percentile(ours.hf.compute_s, 0.99), k,
-                     1e3 * percentile(ours.hf.e2e_s, 0.99));
+                     n / ours.cpu_s, k, 1e3 * percentile(timed.hf.cpu_s, 0.99), k,
+                     1e3 * percentile(timed.hf.e2e_s, 0.99));
     s << fmt::format("{}.ours_ate={:.6g}\n{}.validations={}\n{}.sensor_rate={:.6g}\n", k, m_ours.ate_rmse_m, k,
                      ours.validations, k, sensor_spec(w.scenario.sensor.model).point_rate);
     if (pcl)
@@ -247,7 +302,7 @@ void cmd_run(const RunOptions& o) {
     s << fmt::format(
         "| {} | {:.1f} | {:.1f} | {} | {} | {:.3f} | {:.4f} | {} |\n", w.name, n * 1e-6, n / ours.cpu_s * 1e-6,
         pcl ? fmt::format("{:.2f}", n / pcl->cpu_s * 1e-6) : "-",
-        pcl ? fmt::format("{:.1f}x", pcl->cpu_s / ours.cpu_s) : "-", 1e3 * percentile(ours.hf.compute_s, 0.99),
+        pcl ? fmt::format("{:.1f}x", pcl->cpu_s / ours.cpu_s) : "-", 1e3 * percentile(timed.hf.cpu_s, 0.99),
         m_ours.ate_rmse_m,
         pcl ? fmt::format("{:.4f}", score_track(pcl->track, w.scenario.target.trajectory, 0, duration).ate_rmse_m)
             : "-");
@@ -265,7 +320,10 @@ void cmd_stream(const std::string& name, double seconds, bool sim_only, const st
   }
   PointChunk c;
   std::int64_t points = 0, estimates = 0;
-  while (source->next(c)) {
+  source->next(c);  // the simulator's buffers have their size from the first chunk on
+  const std::size_t live0 = g_live;
+  g_peak = g_live;
+  do {
     points += static_cast<std::int64_t>(c.points.size());
     if (!tracker) continue;
     tracker->process(c.points);
@@ -273,19 +331,20 @@ void cmd_stream(const std::string& name, double seconds, bool sim_only, const st
     estimates += static_cast<std::int64_t>(tracker->take_estimates().size());
     tracker->take_validations();
     tracker->take_decisions();
-  }
+  } while (source->next(c));
   if (tracker) tracker->finish();
+  const double heap_mb = static_cast<double>(g_peak - live0) / (1024.0 * 1024.0);
   const double cpu = thread_cpu_s() - cpu0;
-  fmt::print("| {} | {} | {:g} | {:.1f} | {:.1f} | {:.1f} | {:.1f} |\n", w.name,
+  fmt::print("| {} | {} | {:g} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.3f} |\n", w.name,
              sim_only ? "simulator only" : "simulator + tracker", w.scenario.duration,
              static_cast<double>(points) * 1e-6, cpu, w.scenario.duration / cpu,
-             static_cast<double>(peak_rss_kb()) / 1024.0);
+             static_cast<double>(peak_rss_kb()) / 1024.0, heap_mb);
   (void)estimates;
   if (!kv.empty()) {
     std::ofstream s(kv, std::ios::app);
     const char* what = sim_only ? "sim" : "tracker";
-    s << fmt::format("{}.{}_cpu_s={:.6g}\n{}.{}_rss_mb={:.6g}\n", w.name, what, cpu, w.name, what,
-                     static_cast<double>(peak_rss_kb()) / 1024.0);
+    s << fmt::format("{}.{}_cpu_s={:.6g}\n{}.{}_rss_mb={:.6g}\n{}.{}_heap_mb={:.6g}\n", w.name, what, cpu, w.name, what,
+                     static_cast<double>(peak_rss_kb()) / 1024.0, w.name, what, heap_mb);
   }
 }
 

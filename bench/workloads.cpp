@@ -41,12 +41,14 @@ Scenario hall(SensorModel model, double duration) {
 class MergedSource : public PointSource {
  public:
   MergedSource(const Workload& w, int chunk_points) : chunk_points_(static_cast<std::size_t>(chunk_points)) {
+    // The first sensor simulates the workload's own scenario (no copy of its ground truth).
     scenarios_.reserve(static_cast<std::size_t>(w.sensors));
-    for (int k = 0; k < w.sensors; ++k) {
+    for (int k = 1; k < w.sensors; ++k) {
       scenarios_.push_back(w.scenario);
       scenarios_.back().seed = w.scenario.seed + static_cast<std::uint64_t>(k);
     }
-    for (const Scenario& s : scenarios_) {
+    for (int k = 0; k < w.sensors; ++k) {
+      const Scenario& s = k == 0 ? w.scenario : scenarios_[static_cast<std::size_t>(k - 1)];
       heads_.push_back({std::make_unique<Simulator>(s, SimulatorOptions{1000}), {}, 0});
       refill(heads_.back());
     }

@@ -29,7 +29,7 @@ const std::vector<std::string>& workload_names();
 /// an unknown name.
 Workload make_workload(std::string_view name, double seconds = 0);
 
-/// Streams the workload straight from the simulator(s), in time order.
+/// Streams the workload straight from the simulator(s), in time order; `w` must outlive it.
 std::unique_ptr<PointSource> open_stream(const Workload& w, int chunk_points = 100);
 
 /// Every point of the workload in memory. Read from `cache_dir`/<name>-<seconds>s.ply when that

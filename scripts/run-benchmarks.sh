@@ -3,16 +3,18 @@
 # mavtrack-bench on the standard workloads W1, W2, W4 (tracker vs the PCL baseline), peak memory
 # streaming W1 and W3, callgrind instruction counts and the stage profile, the LF-window scaling
 # and the Google Benchmark micro benchmarks.
-# Usage: scripts/run-benchmarks.sh [build-dir] [--quick] [--update-doc]
-#   --quick       the tiny workload only, once (CI: keeps the binaries compiling and honest)
-#   --update-doc  replaces the measured part of docs/PERFORMANCE.md with this run's report
+# Usage: scripts/run-benchmarks.sh [build-dir] [--quick] [--update-doc] [--report-only]
+#   --quick        the tiny workload only, once (CI: keeps the binaries compiling and honest)
+#   --update-doc   replaces the measured part of docs/PERFORMANCE.md with this run's report
+#   --report-only  rebuilds the report from the results of the last run
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=build quick=0 update=0
+build=build quick=0 update=0 report_only=0
 for a in "$@"; do
   case "$a" in
     --quick) quick=1 ;;
     --update-doc) update=1 ;;
+    --report-only) report_only=1 ;;
     -*) echo "unknown option: $a" >&2; exit 2 ;;
     *) build=$a ;;
   esac
@@ -22,14 +24,15 @@ gbench="$build/bench/mavtrack_bench"
 cache="$build/bench-workloads"
 out="$build/bench-report"
 mkdir -p "$out"
-rm -f "$out"/*.md "$out"/kv.txt "$out"/*.cg
 kv="$out/kv.txt"
 report="$out/report.md"
-commands=()
+if [[ $report_only == 0 ]]; then
+  rm -f "$out"/*.md "$out"/*.txt "$out"/*.cg
+fi
 
 # Runs a command, recording it for the report's command list.
 run() {
-  commands+=("$*")
+  echo "$*" >> "$out/commands.txt"
   echo "+ $*" >&2
   "$@"
 }
@@ -38,9 +41,10 @@ val() { awk -F= -v k="$1" '$1 == k { v = $2 } END { print v }' "$kv"; }
 # Inclusive instruction count of the first function whose name contains $2 in callgrind file $1.
 ir() {
   callgrind_annotate --inclusive=yes --threshold=100 "$1" 2>/dev/null |
-    awk -v pat="$2" 'index($0, pat) { gsub(",", "", $1); print $1; found = 1; exit } END { if (!found) print 0 }'
+    awk -v pat="$2" '!found && index($0, pat) { gsub(",", "", $1); v = $1; found = 1 } END { print found ? v : 0 }'
 }
-total_ir() { callgrind_annotate "$1" 2>/dev/null | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1; exit }'; }
+# (The awk scripts read to the end: an early exit would kill callgrind_annotate with SIGPIPE.)
+total_ir() { callgrind_annotate "$1" 2>/dev/null | awk '/PROGRAM TOTALS/ && !v { gsub(",", "", $1); v = $1 } END { print v }'; }
 calc() { awk "BEGIN { printf \"$1\", $2 }"; }
 
 if [[ $quick == 1 ]]; then
@@ -60,45 +64,48 @@ if [[ $quick == 1 ]]; then
 fi
 
 summary="$out/summary-rows.md"
-: > "$summary"
-for w in W1 W2 W4; do
-  run "$bench" run --workload "$w" --cache "$cache" --kv "$kv" --summary "$summary" > "$out/$w.md"
-done
-
-# Peak memory: streamed straight from the simulator, nothing kept (W3 is 10 min = 144 M points).
 stream="$out/stream.md"
-for w in W1 W3; do
-  run "$bench" stream --workload "$w" --sim-only --kv "$kv" >> "$stream"
-  run "$bench" stream --workload "$w" --kv "$kv" >> "$stream"
-done
-
-# Instruction counts (deterministic, unlike wall time on a shared machine): the tracker and the
-# PCL baseline on the first 10 s of W1, each measured alone.
 have_cg=0
-if command -v valgrind > /dev/null && command -v callgrind_annotate > /dev/null; then
-  have_cg=1
-  prof=(run --workload W1 --seconds 10 --cache "$cache" --kv "$out/kv-profile.txt")
-  run "$bench" "${prof[@]}" --baseline none > /dev/null  # records the workload outside valgrind
-  cg=(valgrind --tool=callgrind --instr-atstart=no)
-  run "${cg[@]}" --toggle-collect='*run_ours*' --callgrind-out-file="$out/ours.cg" \
-    "$bench" "${prof[@]}" --baseline none > /dev/null 2> "$out/valgrind.log"
-  if [[ -n "$(val W1.pcl_pts_per_s)" ]]; then
-    run "${cg[@]}" --toggle-collect='*run_pcl_baseline*' --callgrind-out-file="$out/pcl.cg" \
-      "$bench" "${prof[@]}" --baseline pcl > /dev/null 2>> "$out/valgrind.log"
-  fi
-  run "${cg[@]}" --toggle-collect='*run_one_pass_baseline*' --callgrind-out-file="$out/onepass.cg" \
-    "$bench" "${prof[@]}" --baseline onepass > /dev/null 2>> "$out/valgrind.log"
-  # LF window scaling: the validation's instructions per validation for windows of 1-5 s.
-  for lf in 1 2 4 5; do
-    run "$bench" run --workload W1 --seconds 12 --cache "$cache" --baseline none --lf-window "$lf" \
-      --kv "$kv" > /dev/null
-    run "${cg[@]}" --toggle-collect='*run_ours*' --callgrind-out-file="$out/lf$lf.cg" \
-      "$bench" run --workload W1 --seconds 12 --cache "$cache" --baseline none --lf-window "$lf" \
-      > /dev/null 2>> "$out/valgrind.log"
+command -v callgrind_annotate > /dev/null && [[ -f "$out/ours.cg" || $report_only == 0 ]] && have_cg=1
+if [[ $report_only == 0 ]]; then
+  : > "$summary"
+  for w in W1 W2 W4; do
+    run "$bench" run --workload "$w" --cache "$cache" --kv "$kv" --summary "$summary" > "$out/$w.md"
   done
-fi
 
-run "$gbench" --benchmark_min_time=1 > "$out/gbench.txt"
+  # Peak memory: streamed straight from the simulator, nothing kept (W3 is 10 min = 144 M points).
+  for w in W1 W3; do
+    run "$bench" stream --workload "$w" --sim-only --kv "$kv" >> "$stream"
+    run "$bench" stream --workload "$w" --kv "$kv" >> "$stream"
+  done
+
+  # Instruction counts (deterministic, unlike wall time on a shared machine): the tracker and the
+  # PCL baseline on the first 10 s of W1, each measured alone.
+  command -v valgrind > /dev/null || have_cg=0
+  if [[ $have_cg == 1 ]]; then
+    prof=(run --workload W1 --seconds 10 --cache "$cache" --kv "$out/kv-profile.txt")
+    run "$bench" "${prof[@]}" --baseline none > /dev/null  # records the workload outside valgrind
+    cg=(valgrind --tool=callgrind --instr-atstart=no)
+    run "${cg[@]}" --toggle-collect='*run_ours*' --callgrind-out-file="$out/ours.cg" \
+      "$bench" "${prof[@]}" --baseline none > /dev/null 2> "$out/valgrind.log"
+    if [[ -n "$(val W1.pcl_pts_per_s)" ]]; then
+      run "${cg[@]}" --toggle-collect='*run_pcl_baseline*' --callgrind-out-file="$out/pcl.cg" \
+        "$bench" "${prof[@]}" --baseline pcl > /dev/null 2>> "$out/valgrind.log"
+    fi
+    run "${cg[@]}" --toggle-collect='*run_one_pass_baseline*' --callgrind-out-file="$out/onepass.cg" \
+      "$bench" "${prof[@]}" --baseline onepass > /dev/null 2>> "$out/valgrind.log"
+    # LF window scaling: the validation's instructions per validation for windows of 1-5 s.
+    for lf in 1 2 4 5; do
+      run "$bench" run --workload W1 --seconds 12 --cache "$cache" --baseline none --lf-window "$lf" \
+        --kv "$kv" > /dev/null
+      run "${cg[@]}" --toggle-collect='*run_ours*' --callgrind-out-file="$out/lf$lf.cg" \
+        "$bench" run --workload W1 --seconds 12 --cache "$cache" --baseline none --lf-window "$lf" \
+        > /dev/null 2>> "$out/valgrind.log"
+    done
+  fi
+
+  run "$gbench" --benchmark_min_time=1 > "$out/gbench.txt"
+fi
 
 # ---- report -------------------------------------------------------------------------------
 {
@@ -148,8 +155,11 @@ run "$gbench" --benchmark_min_time=1 > "$out/gbench.txt"
   done
   m1=$(val W1.tracker_rss_mb) m3=$(val W3.tracker_rss_mb)
   goal "peak RSS <= 64 MB (W3, simulator + tracker)" "$(calc "%.1f MB" "$m3")" "$m3 <= 64"
-  goal "RSS flat in stream length (W3 vs W1 within 10 %)" "$(calc "%+.1f %%" "100 * ($m3 / $m1 - 1)")" \
-    "$m3 <= 1.1 * $m1"
+  goal "RSS flat in stream length (W3 vs W1 within 10 %, whole process)" \
+    "$(calc "%.1f vs %.1f MB, %+.1f %%" "$m3, $m1, 100 * ($m3 / $m1 - 1)")" "$m3 <= 1.1 * $m1"
+  h1=$(val W1.tracker_heap_mb) h3=$(val W3.tracker_heap_mb) g1=$(val W1.sim_heap_mb) g3=$(val W3.sim_heap_mb)
+  goal "tracker memory flat in stream length (heap growth with the tracker minus without, W3 vs W1 within 10 %)" \
+    "$(calc "%.3f vs %.3f MB" "$h3 - $g3, $h1 - $g1")" "($h3 - $g3) <= 1.1 * ($h1 - $g1) + 0.01"
   s1=$(val W1.sim_cpu_s)
   goal "simulator >= 10x real time (W1 in <= 6 s)" "$(calc "%.1f s (%.1fx)" "$s1, 60 / $s1")" "$s1 <= 6"
   if [[ $have_cg == 1 ]]; then
@@ -162,8 +172,12 @@ run "$gbench" --benchmark_min_time=1 > "$out/gbench.txt"
   for w in W1 W2 W4; do cat "$out/$w.md"; done
   echo "### Peak memory (streamed from the simulator)"
   echo
-  echo "| workload | run | sensor s | M points | CPU s | x real time | peak RSS (MB) |"
-  echo "|---|---|---:|---:|---:|---:|---:|"
+  echo "Peak RSS is the whole process's; heap growth is the peak of live heap bytes (counted by the"
+  echo "benchmark's operator new) above those live after the first chunk: the simulator's growth alone,"
+  echo "then with the tracker."
+  echo
+  echo "| workload | run | sensor s | M points | CPU s | x real time | peak RSS (MB) | heap growth (MB) |"
+  echo "|---|---|---:|---:|---:|---:|---:|---:|"
   cat "$stream"
   echo
   if [[ $have_cg == 1 ]]; then
@@ -204,8 +218,8 @@ run "$gbench" --benchmark_min_time=1 > "$out/gbench.txt"
     echo "Largest functions by own (exclusive) instructions:"
     echo
     echo '```'
-    callgrind_annotate --threshold=95 "$out/ours.cg" 2>/dev/null | awk '/file:function/ { on = 1; next } on && NF' |
-      sed -E 's/ \[[^]]*\]$//; s/\?\?\?://' | cut -c1-150 | head -15
+    callgrind_annotate --threshold=95 "$out/ours.cg" 2>/dev/null | awk '/file:function/ { on = 1; next } on && NF && n++ < 15' |
+      sed -E 's/ \[[^]]*\]$//; s/\?\?\?://' | cut -c1-150
     echo '```'
     echo
     if [[ -f "$out/pcl.cg" ]]; then
@@ -243,7 +257,7 @@ run "$gbench" --benchmark_min_time=1 > "$out/gbench.txt"
   echo "Run by \`scripts/run-benchmarks.sh $build\` (\`make bench\`), in this order:"
   echo
   echo '```'
-  printf '%s\n' "${commands[@]}"
+  cat "$out/commands.txt"
   echo '```'
 } > "$report"
 cat "$report"
