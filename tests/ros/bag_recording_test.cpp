@@ -198,6 +198,19 @@ TEST_F(Bag, DamagedFilesNameTheFileAndKeepWhatWasRead) {
     EXPECT_THAT(e.what(), HasSubstr("junk.bag"));
   }
 
+  // A cut bag has lost its index (at the end): rosbag_storage cannot open it; the error says so.
+  {
+    BagRecordingWriter w(dir_ / "cut.bag", BagWriterOptions{});
+    w.write(simulate_all(short_flight(0.3)));
+  }
+  fs::resize_file(dir_ / "cut.bag", fs::file_size(dir_ / "cut.bag") / 2);
+  try {
+    BagRecordingReader r(dir_ / "cut.bag");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cut.bag: cannot read the bag"));
+  }
+
   // A message whose cloud data are shorter than its header declares: the messages before it and
   // its complete points are delivered, then the error names the message.
   const std::vector<Point> pts = simulate_all(short_flight(0.3));

@@ -22,7 +22,9 @@ std::unique_ptr<rosbridge::BagReader> open_bag(const std::filesystem::path& path
   try {
     return std::make_unique<rosbridge::BagReader>(path.string());
   } catch (const std::exception& e) {
-    throw InputError(fmt::format("{}: cannot read the bag: {}", path.string(), e.what()));
+    // A bag's index sits at its end: a cut or unfinished recording cannot be opened.
+    const char* hint = is_ros_bag(path) ? " (truncated or unfinished bag? `rosbag reindex` rebuilds its index)" : "";
+    throw InputError(fmt::format("{}: cannot read the bag: {}{}", path.string(), e.what(), hint));
   }
 }
 
