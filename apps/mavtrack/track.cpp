@@ -8,6 +8,10 @@
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/io/recording.hpp"
 #include "mavtrack/io/track_output.hpp"
+#ifdef MAVTRACK_HAVE_ROS
+#include "mavtrack/ros/bag_recording.hpp"
+#include "mavtrack/ros/track_bag.hpp"
+#endif
 #include "options.hpp"
 #include "progress.hpp"
 
@@ -43,6 +47,7 @@ class GuardedSource : public PointSource {
 void add_track(CLI::App& app) {
   struct Args {
     std::string input, init, config, mode = "adaptive", out;
+    std::string topic, bag_out;  // ROS bags (docs/ROS.md)
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("track", "Track the MAV in a recording");
@@ -51,12 +56,21 @@ void add_track(CLI::App& app) {
   cmd->add_option("--config", args->config, "Tracker configuration (YAML, defaults: config/tracker.yaml)");
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ");
   cmd->add_option("--out", args->out, "Output directory")->required();
+#ifdef MAVTRACK_HAVE_ROS
+  cmd->add_option("--topic", args->topic, "ROS bag input: point-cloud topic (default: the only one)");
+  cmd->add_option("--bag-out", args->bag_out, "Also write the track as a ROS bag (docs/ROS.md)");
+#endif
   cmd->callback([args] {
     TrackerConfig cfg = make_config(args->config, args->mode);
     const Eigen::Vector3d init = parse_vector3(args->init, "--init");
     RecordingOptions ropt;
     ropt.sensor = cfg.sensor;  // gives frames without per-point times the configured model's timing
+#ifdef MAVTRACK_HAVE_ROS
+    Recording recording =
+        is_ros_bag(args->input) ? open_bag_recording(args->input, args->topic) : open_recording(args->input, ropt);
+#else
     Recording recording = open_recording(args->input, ropt);
+#endif
     PointSource& reader = *recording.source;
     // The recording's own sensor description wins over the configuration's defaults.
     if (recording.info.sensor) cfg.sensor = *recording.info.sensor;
@@ -74,6 +88,21 @@ void add_track(CLI::App& app) {
     TrackSink sink;
     sink.estimate = [&](const Estimate& e) { writer.write(e); };
     sink.validation = [&](const ValidationResult& v) { writer.write(v); };
+#ifdef MAVTRACK_HAVE_ROS
+    std::optional<TrackBagWriter> bag_out;
+    if (!args->bag_out.empty()) {
+      bag_out.emplace(args->bag_out, cfg);
+      sink.estimate = [&](const Estimate& e) {
+        writer.write(e);
+        bag_out->write(e);
+        bag_out->write_yaw_rate(e.t, tracker.yaw_rate_command());
+      };
+      sink.validation = [&](const ValidationResult& v) {
+        writer.write(v);
+        bag_out->write(v);
+      };
+    }
+#endif
     std::optional<Progress> progress;
     TimeNs t0 = 0;
     sink.progress = [&](TimeNs t) {
@@ -96,6 +125,9 @@ void add_track(CLI::App& app) {
     };
     const RunStats stats = run_tracker(source, tracker, sink, before);
     if (progress) progress->done();
+#ifdef MAVTRACK_HAVE_ROS
+    if (bag_out) bag_out->close();
+#endif
 
     nlohmann::json summary = {{"input", args->input},
                               {"mode", args->mode},
