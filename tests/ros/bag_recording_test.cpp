@@ -198,17 +198,27 @@ TEST_F(Bag, DamagedFilesNameTheFileAndKeepWhatWasRead) {
     EXPECT_THAT(e.what(), HasSubstr("junk.bag"));
   }
 
-  // A cut bag has lost its index (at the end): rosbag_storage cannot open it; the error says so.
+  // A cut bag has lost its index (at its end): its records are scanned instead, every complete
+  // message is delivered, then the error names the file and where it ends.
+  const std::vector<Point> cut_pts = simulate_all(short_flight(0.5));
   {
     BagRecordingWriter w(dir_ / "cut.bag", BagWriterOptions{});
-    w.write(simulate_all(short_flight(0.3)));
+    w.write(cut_pts);
   }
   fs::resize_file(dir_ / "cut.bag", fs::file_size(dir_ / "cut.bag") / 2);
-  try {
+  {
     BagRecordingReader r(dir_ / "cut.bag");
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("cut.bag: cannot read the bag"));
+    std::vector<Point> got;
+    PointChunk c;
+    try {
+      while (r.next(c)) got.insert(got.end(), c.points.begin(), c.points.end());
+      FAIL() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("cut.bag: truncated"));
+      EXPECT_THAT(e.what(), HasSubstr("the 2 complete messages"));
+    }
+    ASSERT_EQ(got.size(), 2 * 24000u);  // 2 of 5 messages of 0.1 s (240000 points/s)
+    EXPECT_TRUE(std::equal(got.begin(), got.end(), cut_pts.begin()));
   }
 
   // A message whose cloud data are shorter than its header declares: the messages before it and

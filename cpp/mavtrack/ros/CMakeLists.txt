@@ -25,6 +25,6 @@ target_include_directories(mavtrack_ros_bridge PUBLIC ${PROJECT_SOURCE_DIR}/cpp)
 target_include_directories(mavtrack_ros_bridge SYSTEM PUBLIC ${MAVTRACK_ROS_INCLUDE_DIRS})
 target_link_libraries(mavtrack_ros_bridge PUBLIC ${MAVTRACK_ROS_LIBRARIES})
 
-add_library(mavtrack_ros bag_recording.cpp livox_custom_msg.cpp point_cloud2.cpp track_bag.cpp)
+add_library(mavtrack_ros bag_recording.cpp bag_scan.cpp livox_custom_msg.cpp point_cloud2.cpp track_bag.cpp)
 target_link_libraries(mavtrack_ros PUBLIC mavtrack_io PRIVATE mavtrack_ros_bridge)
 target_compile_definitions(mavtrack_ros PUBLIC MAVTRACK_HAVE_ROS)

@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "mavtrack/core/error.hpp"
+#include "mavtrack/ros/bag_scan.hpp"
 #include "mavtrack/ros/bridge.hpp"
 #include "mavtrack/ros/livox_custom_msg.hpp"
 #include "mavtrack/ros/point_cloud2.hpp"
@@ -18,17 +20,46 @@ bool is_cloud_type(const std::string& datatype) {
   return datatype == "sensor_msgs/PointCloud2" || is_custom_msg_type(datatype);
 }
 
-std::unique_ptr<rosbridge::BagReader> open_bag(const std::filesystem::path& path) {
-  try {
-    return std::make_unique<rosbridge::BagReader>(path.string());
-  } catch (const std::exception& e) {
-    // A bag's index sits at its end: a cut or unfinished recording cannot be opened.
-    const char* hint = is_ros_bag(path) ? " (truncated or unfinished bag? `rosbag reindex` rebuilds its index)" : "";
-    throw InputError(fmt::format("{}: cannot read the bag: {}{}", path.string(), e.what(), hint));
+// rosbag_storage for indexed bags, the record scanner for cut or unfinished ones.
+class RawBag {
+ public:
+  explicit RawBag(const std::filesystem::path& path) {
+    try {
+      indexed_ = std::make_unique<rosbridge::BagReader>(path.string());
+    } catch (const std::exception& e) {
+      if (!is_ros_bag(path)) throw InputError(fmt::format("{}: cannot read the bag: {}", path.string(), e.what()));
+      scanner_ = std::make_unique<BagScanner>(path);  // the index at the end is missing or cut
+    }
   }
-}
+  std::vector<rosbridge::TopicInfo> topics() const { return indexed_ ? indexed_->topics() : scanner_->topics(); }
+  std::vector<std::string> strings(const std::string& topic) {
+    if (indexed_) return indexed_->strings(topic);
+    std::vector<std::string> out;
+    scanner_->select(topic);
+    for (rosbridge::RawMessage m; scanner_->next(m);) {
+      std::uint32_t n = 0;  // std_msgs/String: uint32 length + bytes
+      if (m.bytes.size() < 4) continue;
+      std::memcpy(&n, m.bytes.data(), 4);
+      if (m.bytes.size() - 4 >= n) out.emplace_back(reinterpret_cast<const char*>(m.bytes.data() + 4), n);
+    }
+    return out;
+  }
+  void select(const std::string& topic) { indexed_ ? indexed_->select(topic) : scanner_->select(topic); }
+  bool next(rosbridge::RawMessage& m) { return indexed_ ? indexed_->next(m) : scanner_->next(m); }
+  /// Why a scanned bag ends early.
+  std::optional<std::string> damage() const {
+    return scanner_ ? std::optional<std::string>(scanner_->damage().value_or("no index (unfinished recording)"))
+                    : std::nullopt;
+  }
 
-std::vector<BagTopic> cloud_topics(const rosbridge::BagReader& bag) {
+ private:
+  std::unique_ptr<rosbridge::BagReader> indexed_;
+  std::unique_ptr<BagScanner> scanner_;
+};
+
+std::unique_ptr<RawBag> open_bag(const std::filesystem::path& path) { return std::make_unique<RawBag>(path); }
+
+std::vector<BagTopic> cloud_topics(const RawBag& bag) {
   std::vector<BagTopic> out;
   for (const rosbridge::TopicInfo& t : bag.topics())
     if (is_cloud_type(t.datatype)) out.push_back({t.topic, t.datatype, t.messages});
@@ -82,7 +113,7 @@ std::optional<BagCloudFormat> parse_bag_cloud_format(const std::string& name) {
 // ---------------------------------------------------------------------------------------------
 struct BagRecordingReader::Impl {
   std::filesystem::path path;
-  std::unique_ptr<rosbridge::BagReader> bag;
+  std::unique_ptr<RawBag> bag;
   std::string topic, datatype;
   BagRecordingInfo info;
   std::uint64_t index = 0;
@@ -137,6 +168,9 @@ bool BagRecordingReader::next(PointChunk& chunk) {
     try {
       if (!m.bag->next(m.msg)) {
         m.done = true;
+        if (const auto damage = m.bag->damage())
+          throw InputError(fmt::format("{}: {}; the {} complete messages on {} before it were read", m.path.string(),
+                                       *damage, m.index, m.topic));
         return false;
       }
       context += fmt::format(" at {}.{:09d} s", m.msg.time_ns / 1000000000, m.msg.time_ns % 1000000000);
