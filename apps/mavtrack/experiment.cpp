@@ -409,8 +409,9 @@ Section validation(const Context& ctx) {
   sec.text = fmt::format(
       "Validation windows of {:g} s (the tracker's LF window) with states at {:g} Hz that follow a Tello (the real "
       "MAV: reflectivity 0.1-0.6), a wall corner (concave or convex), a column (0.2-0.5 m), a walking 1.7 m person "
-      "or a 0.5 x 0.5 x 0.2 m drone, each placed at random in the field of view (azimuth, height 0.5-1.5 m above "
-      "the floor, heading) at {} distances from {:g} to {:g} m, speeds {} m/s (static objects: as many more seeds) and "
+      "or a 0.5 x 0.5 x 0.2 m drone, each placed at random in the field of view (azimuth, 0.5-2.5 m above "
+      "the floor with the sensor 1 m above it, heading) at {} distances from {:g} to {:g} m, speeds {} m/s (static "
+      "objects: as many more seeds) and "
       "{} seed(s) each; states are the followed object's true path. Windows whose path leaves the field of view are "
       "not run. "
       "A window is valid when IoU > {:g} (ValidatorConfig::iou_threshold) and its dimensions match the Tello's. "
@@ -420,8 +421,9 @@ Section validation(const Context& ctx) {
 
   std::vector<double> thresholds;
   for (int i = 0; i <= 100; ++i) thresholds.push_back(0.01 * i);
-  Table per_class{
-      {"sensor", "class", "windows", "IoU median", "IoU 5-95 %", "IoU > threshold", "dimensions ok", "valid"}, {}};
+  Table per_class{{"sensor", "class", "windows", "IoU median", "IoU 5-95 %", "IoU > threshold", "dimensions ok",
+                   "valid", "no voxel expects enough returns", "too few points for the dimension check"},
+                  {}};
   Table roc_table{{"sensor", "TPR (IoU alone)", "FPR (IoU alone)", "TPR (IoU + dimensions)", "FPR (IoU + dimensions)",
                    "AUC (IoU alone)", "AUC (IoU + dimensions)", "TPR (dimensions alone)", "FPR (dimensions alone)",
                    "distractors over the threshold rejected by dimensions"},
@@ -470,7 +472,11 @@ Section validation(const Context& ctx) {
            fmt::format("{:.2f}",
                        fraction(of, [&](const ValidationSample& s) { return s.result.iou > vc.iou_threshold; })),
            fmt::format("{:.2f}", fraction(of, [](const ValidationSample& s) { return s.result.dimensions_ok; })),
-           fmt::format("{:.2f}", fraction(of, [](const ValidationSample& s) { return s.result.valid; }))});
+           fmt::format("{:.2f}", fraction(of, [](const ValidationSample& s) { return s.result.valid; })),
+           fmt::format("{:.2f}", fraction(of, [](const ValidationSample& s) { return s.result.expected_voxels == 0; })),
+           fmt::format("{:.2f}", fraction(of, [&](const ValidationSample& s) {
+                         return s.result.observed_points < vc.min_dimension_points;
+                       }))});
       // Histogram as a step line over kBins bins of IoU.
       PlotSeries h;
       h.label = std::string(to_string(cls));
