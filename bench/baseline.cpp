@@ -83,7 +83,9 @@ BaselineRun run_baseline(std::span<const Point> points, std::span<const Frame> f
     bf.z_hi = std::numeric_limits<float>::max();
     const double c0 = thread_cpu_s();
     const auto w0 = std::chrono::steady_clock::now();
-    bf.result = pipe.extract(slice(points, f.from, f.to), bf.centre, bf.radius, bf.z_lo, bf.z_hi);
+    const std::span<const Point> frame = slice(points, f.from, f.to);
+    bf.frame_points = frame.size();
+    bf.result = pipe.extract(frame, bf.centre, bf.radius, bf.z_lo, bf.z_hi);
     bf.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     bf.cpu_s = thread_cpu_s() - c0;
     // A fix older than the state (an MF frame's centre lies behind the last HF fix) adds nothing.

@@ -58,6 +58,7 @@ struct BaselineFrame {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   double radius = 0, z_lo = 0, z_hi = 0;
   FrameResult result;
+  std::size_t frame_points = 0;  ///< points of the frame (before the filters)
   double cpu_s = 0, wall_s = 0;  ///< thread CPU and wall time of the pipeline on this frame
 };
 

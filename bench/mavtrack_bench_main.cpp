@@ -233,17 +233,27 @@ void cmd_run(const RunOptions& o) {
              n * 1e-6, n / duration * 1e-3, simulated ? "simulated (and cached)" : "read from the cache", load_s);
   if (o.lf_window) fmt::print("; LF window {:g} s", *o.lf_window);
   fmt::print("; {}-point chunks.\n\n", o.chunk);
-  fmt::print("| pipeline | frames | CPU s | wall s | M points/s | x real time | ATE RMSE (m) | persistence |\n");
-  fmt::print("|---|---:|---:|---:|---:|---:|---:|---:|\n");
-  auto row = [&](const std::string& name, std::size_t nframes, double cpu, double wall, const Metrics& m) {
-    fmt::print("| {} | {} | {:.3f} | {:.3f} | {:.1f} | {:.0f} | {:.4f} | {:.3f} |\n", name, nframes, cpu, wall,
-               n / cpu * 1e-6, duration / cpu, m.ate_rmse_m, m.persistence);
+  fmt::print(
+      "| pipeline | frames | points per frame: all, in the search | CPU s | wall s | M points/s | x real time | ATE "
+      "RMSE (m) | "
+      "persistence |\n");
+  fmt::print("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  auto row = [&](const std::string& name, std::size_t nframes, const std::string& searched, double cpu, double wall,
+                 const Metrics& m) {
+    fmt::print("| {} | {} | {} | {:.3f} | {:.3f} | {:.1f} | {:.0f} | {:.4f} | {:.3f} |\n", name, nframes, searched, cpu,
+               wall, n / cpu * 1e-6, duration / cpu, m.ate_rmse_m, m.persistence);
   };
-  row("mavtrack (HF + MF + LF)", ours.estimates.size() - 1, ours.cpu_s, ours.wall_s, m_ours);
+  row("mavtrack (HF + MF + LF)", ours.estimates.size() - 1, "-", ours.cpu_s, ours.wall_s, m_ours);
   auto baseline_row = [&](const std::string& name, const BaselineRun& b) {
-    double wall = 0;
-    for (const BaselineFrame& f : b.frames) wall += f.wall_s;
-    row(name, b.frames.size(), b.cpu_s, wall, score_track(b.track, w.scenario.target.trajectory, 0, duration));
+    double wall = 0, in = 0, kept = 0;
+    for (const BaselineFrame& f : b.frames) {
+      wall += f.wall_s;
+      in += static_cast<double>(f.frame_points);
+      kept += f.result.filtered;
+    }
+    const double nf = std::max<double>(1.0, static_cast<double>(b.frames.size()));
+    row(name, b.frames.size(), fmt::format("{:.0f}, {:.0f}", in / nf, kept / nf), b.cpu_s, wall,
+        score_track(b.track, w.scenario.target.trajectory, 0, duration));
   };
   if (pcl) baseline_row("PCL baseline (HF + MF frames)", *pcl);
   if (one) baseline_row("same algorithm, one pass per frame", *one);
@@ -335,10 +345,10 @@ void cmd_stream(const std::string& name, double seconds, bool sim_only, const st
   if (tracker) tracker->finish();
   const double heap_mb = static_cast<double>(g_peak - live0) / (1024.0 * 1024.0);
   const double cpu = thread_cpu_s() - cpu0;
-  fmt::print("| {} | {} | {:g} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.3f} |\n", w.name,
+  fmt::print("| {} | {} | {:g} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.2f} | {:.3f} |\n", w.name,
              sim_only ? "simulator only" : "simulator + tracker", w.scenario.duration,
              static_cast<double>(points) * 1e-6, cpu, w.scenario.duration / cpu,
-             static_cast<double>(peak_rss_kb()) / 1024.0, heap_mb);
+             static_cast<double>(peak_rss_kb()) / 1024.0, static_cast<double>(live0) / (1024.0 * 1024.0), heap_mb);
   (void)estimates;
   if (!kv.empty()) {
     std::ofstream s(kv, std::ios::app);

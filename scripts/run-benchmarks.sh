@@ -44,6 +44,10 @@ ir() {
     awk -v pat="$2" '!found && index($0, pat) { gsub(",", "", $1); v = $1; found = 1 } END { print found ? v : 0 }'
 }
 # (The awk scripts read to the end: an early exit would kill callgrind_annotate with SIGPIPE.)
+self_ir() {
+  callgrind_annotate --threshold=100 "$1" 2>/dev/null |
+    awk -v pat="$2" '!found && index($0, pat) { gsub(",", "", $1); v = $1; found = 1 } END { print found ? v : 0 }'
+}
 total_ir() { callgrind_annotate "$1" 2>/dev/null | awk '/PROGRAM TOTALS/ && !v { gsub(",", "", $1); v = $1 } END { print v }'; }
 calc() { awk "BEGIN { printf \"$1\", $2 }"; }
 
@@ -172,12 +176,12 @@ fi
   for w in W1 W2 W4; do cat "$out/$w.md"; done
   echo "### Peak memory (streamed from the simulator)"
   echo
-  echo "Peak RSS is the whole process's; heap growth is the peak of live heap bytes (counted by the"
-  echo "benchmark's operator new) above those live after the first chunk: the simulator's growth alone,"
-  echo "then with the tracker."
+  echo "Peak RSS is the whole process's. Heap at start: live heap bytes (counted by the benchmark's"
+  echo "operator new) after the first chunk, i.e. the workload's scenario with its ground-truth flight and"
+  echo "the simulator; heap growth: the peak of live heap bytes above that while streaming."
   echo
-  echo "| workload | run | sensor s | M points | CPU s | x real time | peak RSS (MB) | heap growth (MB) |"
-  echo "|---|---|---:|---:|---:|---:|---:|---:|"
+  echo "| workload | run | sensor s | M points | CPU s | x real time | peak RSS (MB) | heap at start (MB) | heap growth (MB) |"
+  echo "|---|---|---:|---:|---:|---:|---:|---:|---:|"
   cat "$stream"
   echo
   if [[ $have_cg == 1 ]]; then
@@ -218,7 +222,7 @@ fi
     echo "Largest functions by own (exclusive) instructions:"
     echo
     echo '```'
-    callgrind_annotate --threshold=95 "$out/ours.cg" 2>/dev/null | awk '/file:function/ { on = 1; next } on && NF && n++ < 15' |
+    callgrind_annotate --threshold=95 "$out/ours.cg" 2>/dev/null | awk '/file:function/ { on = 1; next } on && NF && !/^-/ && n++ < 15' |
       sed -E 's/ \[[^]]*\]$//; s/\?\?\?://' | cut -c1-150
     echo '```'
     echo
@@ -232,8 +236,8 @@ fi
       stage "sensor-to-world transform" "$out/pcl.cg" "pcl::transformPointCloud" "$p"
       stage "KdTreeFLANN build" "$out/pcl.cg" "KdTreeFLANN<pcl::PointXYZ, flann::L2_Simple<float> >::setInputCloud(" "$p"
       stage "radiusSearch" "$out/pcl.cg" "KdTreeFLANN<pcl::PointXYZ, flann::L2_Simple<float> >::radiusSearch(" "$p"
-      stage "centroid" "$out/pcl.cg" "compute3DCentroid" "$p"
-      stage "memory (new/delete)" "$out/pcl.cg" "operator delete(void*)" "$p"
+      n=$(self_ir "$out/pcl.cg" "PclPipeline::extract(")
+      echo "| frame copy into the cloud, centroid (inlined) | \`PclPipeline::extract\` itself | $n | $(calc "%.1f %%" "100 * $n / $p") |"
       echo
     fi
     echo "### LF window scaling (first 12 s of W1)"
