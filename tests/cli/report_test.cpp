@@ -151,11 +151,11 @@ class Report : public ::testing::Test {
 
   // Runs headless Chromium on the report with its own profile; `extra` selects the output.
   static int browse(const std::string& extra, const fs::path& log) {
-    const std::string cmd = "timeout 120 " + chromium() +
-                            " --headless --no-sandbox --disable-gpu --no-first-run --disable-background-networking "
-                            "--user-data-dir=" +
-                            (*dir_ / "profile").string() + " " + extra + " file://" + html().string() + " > " +
-                            log.string();
+    const std::string cmd =
+        "timeout 120 " + chromium() +
+        " --headless --no-sandbox --disable-gpu --no-first-run --disable-background-networking --disable-dev-shm-usage "
+        "--user-data-dir=" +
+        (*dir_ / "profile").string() + " " + extra + " file://" + html().string() + " > " + log.string();
     return run_command(cmd);
   }
 
