@@ -107,9 +107,11 @@ void BagScanner::scan_records(std::uint64_t begin, std::uint64_t end, bool insid
 
 std::vector<rosbridge::TopicInfo> BagScanner::topics() const {
   std::vector<rosbridge::TopicInfo> out;
-  for (const auto& [id, c] : connections_) {
+  for (const auto& kv : connections_) {
+    const std::uint32_t id = kv.first;
+    const Connection& c = kv.second;
     const auto n = static_cast<std::uint64_t>(
-        std::count_if(entries_.begin(), entries_.end(), [&, id = id](const Entry& e) { return e.conn == id; }));
+        std::count_if(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.conn == id; }));
     auto it = std::find_if(out.begin(), out.end(), [&](const auto& t) { return t.topic == c.topic; });
     if (it == out.end())
       out.push_back({c.topic, c.datatype, n});
