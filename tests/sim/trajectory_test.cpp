@@ -97,3 +97,22 @@ TEST(Trajectory, MocapGlitchesDroppedGapsMarkedJitterSmoothed) {
   // (trajectory time 0 is the first stamp, 100.004 s, where x = 0.004 m)
   for (double s : {0.5, 1.0, 1.5, 1.51, 3.5, 5.0}) EXPECT_NEAR(tr.position(s).x(), s + 0.004, 0.004) << s;
 }
+
+TEST(Trajectory, MocapHoleEdgeVelocityIgnoresAStaleSample) {
+  // 1 m/s along x at 100 Hz, a 1.4 s stall of the recorder, and a first sample after it that is
+  // stamped 0.1 s late (its position is 0.1 m behind): the segment across the hole must keep a
+  // plausible speed instead of shooting to the ~5 m/s the stale sample implies.
+  std::vector<double> t;
+  std::vector<Eigen::Vector3d> p;
+  for (int i = 0; i < 500; ++i) {
+    const double ti = i * 0.01;
+    if (ti > 1.5 && ti < 2.9) continue;
+    t.push_back(ti);
+    p.emplace_back(ti, 0.0, 1.0);
+  }
+  const auto first_after = std::find_if(t.begin(), t.end(), [](double ti) { return ti >= 2.9; }) - t.begin();
+  p[static_cast<std::size_t>(first_after)].x() -= 0.1;
+  const Trajectory tr = make_from_mocap(t, p);
+  ASSERT_EQ(tr.gaps().size(), 1u);
+  for (double s = 1.4; s < 3.1; s += 0.01) EXPECT_LT(tr.velocity(s).norm(), 1.6) << s;
+}

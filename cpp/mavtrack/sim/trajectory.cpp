@@ -275,6 +275,43 @@ Trajectory make_from_mocap(const std::vector<double>& t_in, const std::vector<Ei
   }
   require(ts.size() >= 2, "mocap: fewer than two samples after glitch removal");
 
+  // Stale samples: a recorder that has stalled delivers its first sample late, stamped with its
+  // arrival time. Such a sample is slower than the speed test catches but lies off the line
+  // through its neighbours (leave-one-out linear fit over the smoothing window, same side of any
+  // hole): drop it before it bends the velocity at the hole's edge.
+  {
+    const double h = 2.0 * opt.smoothing;
+    std::vector<char> keep(ts.size(), 1);
+    for (std::size_t i = 0; i < ts.size(); ++i) {
+      double sw = 0, st = 0, stt = 0;
+      Eigen::Vector3d sp = Eigen::Vector3d::Zero(), stp = Eigen::Vector3d::Zero();
+      auto add = [&](std::size_t j) {
+        const double d = ts[j] - ts[i];
+        sw += 1;
+        st += d;
+        stt += d * d;
+        sp += ps[j];
+        stp += d * ps[j];
+      };
+      for (std::size_t j = i; j-- > 0 && ts[i] - ts[j] <= h && ts[j + 1] - ts[j] <= opt.max_gap;) add(j);
+      for (std::size_t j = i + 1; j < ts.size() && ts[j] - ts[i] <= h && ts[j] - ts[j - 1] <= opt.max_gap; ++j) add(j);
+      const double det = sw * stt - st * st;
+      if (sw < 3 || det <= 0.01 * sw * sw * h * h) continue;  // too few or bunched neighbours
+      const Eigen::Vector3d at_i = (stt * sp - st * stp) / det;
+      if ((ps[i] - at_i).norm() > opt.outlier_distance) keep[i] = 0;
+    }
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < ts.size(); ++i)
+      if (keep[i]) {
+        ts[w] = ts[i];
+        ps[w] = ps[i];
+        ++w;
+      }
+    ts.resize(w);
+    ps.resize(w);
+  }
+  require(ts.size() >= 2, "mocap: fewer than two samples after glitch removal");
+
   // Gaps split the samples into pieces; each piece is smoothed on its own.
   struct Piece {
     std::size_t a, b;  // [a, b)
@@ -288,8 +325,8 @@ Trajectory make_from_mocap(const std::vector<double>& t_in, const std::vector<Ei
     }
   }
   // Local linear regression (triangular kernel) at time tq over samples [pa, pb).
-  auto fit = [&](double tq, std::size_t pa, std::size_t pb, Eigen::Vector3d& pos, Eigen::Vector3d& vel, int attempts) {
-    double h = opt.smoothing;
+  auto fit = [&](double tq, std::size_t pa, std::size_t pb, Eigen::Vector3d& pos, Eigen::Vector3d& vel, int attempts,
+                 double h) {
     for (int attempt = 0; attempt < attempts; ++attempt, h *= 2) {
       const auto lo = std::lower_bound(ts.begin() + pa, ts.begin() + pb, tq - h) - ts.begin();
       const auto hi = std::upper_bound(ts.begin() + pa, ts.begin() + pb, tq + h) - ts.begin();
@@ -331,7 +368,13 @@ Trajectory make_from_mocap(const std::vector<double>& t_in, const std::vector<Ei
       // Inside a short hole (< max_gap) a widened window would jump between bandwidths and
       // extrapolate: leave the hole to the Hermite segment between its edges instead.
       const bool edge = i == 0 || i == n;
-      if (!fit(tq, pc.a, pc.b, pos, vel, edge ? 8 : 2) && !edge) continue;
+      if (!fit(tq, pc.a, pc.b, pos, vel, edge ? 8 : 2, opt.smoothing) && !edge) continue;
+      // The velocity at the edge of a hole shapes the whole Hermite segment across it: a few
+      // samples of a recorder that has just stalled (late, stale positions) would make it shoot
+      // off, so it comes from the wider edge window.
+      const bool hole_edge = (i == 0 && k > 0) || (i == n && k + 1 < pieces.size());
+      Eigen::Vector3d p_wide, v_wide;
+      if (hole_edge && fit(tq, pc.a, pc.b, p_wide, v_wide, 4, opt.edge_window)) vel = v_wide;
       out_t.push_back(tq);
       out_p.push_back(pos);
       out_v.push_back(vel);

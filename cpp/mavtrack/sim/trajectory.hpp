@@ -65,8 +65,13 @@ Trajectory make_waypoints(const std::vector<Eigen::Vector3d>& points, const std:
 /// Options for replaying a real motion-capture flight.
 struct MocapCleaning {
   double max_speed = 20.0;  ///< samples implying a faster jump are glitches and dropped (m/s)
+  /// Samples farther than this from the line through their neighbours are stale and dropped (m).
+  double outlier_distance = 0.05;
   double max_gap = 0.5;     ///< longer holes are marked "ground truth unavailable" (s)
   double smoothing = 0.03;  ///< half-width of the local regression smoothing the samples (s)
+  /// Half-width of the regression giving the velocity at the edges of a hole (s): it shapes the
+  /// Hermite segment across the hole, so it must not rest on the few samples of a stalled recorder.
+  double edge_window = 0.15;
 };
 
 /// Builds a trajectory from raw motion-capture samples (time in seconds, any origin): drops
