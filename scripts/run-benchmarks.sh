@@ -119,7 +119,8 @@ fi
     "(shared with other work: wall times are noisy, CPU times and instruction counts are what to compare)"
   echo "- Memory: $(awk '/MemTotal/ { printf "%.0f GB", $2 / 1048576 }' /proc/meminfo)"
   echo "- OS: $(. /etc/os-release && echo "$PRETTY_NAME"), kernel $(uname -r)"
-  echo "- Compiler: $(c++ --version | head -1), build type $(awk -F= '/^CMAKE_BUILD_TYPE/ { print $2 }' "$build/CMakeCache.txt")"
+  bt=$(awk -F= '/^CMAKE_BUILD_TYPE/ { print $2 }' "$build/CMakeCache.txt")
+  echo "- Compiler: $(c++ --version | head -1), build type ${bt:-Release, the project default}"
   echo "- PCL: $(dpkg-query -W -f='${Version}' libpcl-dev 2>/dev/null || echo "not installed")," \
     "valgrind: $(valgrind --version 2>/dev/null || echo "not installed")"
   echo "- Source: commit $(git rev-parse --short HEAD)$(git diff --quiet HEAD -- cpp bench 2>/dev/null || echo " with local changes"), $(date -u +%Y-%m-%d)"
