@@ -570,7 +570,10 @@ Section validation(const Context& ctx) {
     for (const StateSample& st : w.states) centre += st.p;
     centre /= static_cast<double>(w.states.size());
     std::string points, track;
-    for (const WorldPoint& p : w.points) {
+    // At most ~5000 points per view keep the page light (a near wall returns tens of thousands).
+    const std::size_t stride = w.points.size() / 5000 + 1;
+    for (std::size_t i = 0; i < w.points.size(); i += stride) {
+      const WorldPoint& p = w.points[i];
       const Eigen::Vector3d q = p.p.cast<double>() - centre;
       const bool near = std::any_of(w.states.begin(), w.states.end(),
                                     [&](const StateSample& st) { return (p.p.cast<double>() - st.p).norm() < 1.0; });
