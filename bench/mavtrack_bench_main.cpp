@@ -3,6 +3,7 @@
 // held in memory; `stream` measures peak memory while streaming straight from the simulator.
 // Output is Markdown (docs/PERFORMANCE.md is assembled from it by scripts/run-benchmarks.sh).
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <malloc.h>
 #include <sys/resource.h>
 
@@ -258,14 +259,18 @@ void cmd_run(const RunOptions& o) {
   if (pcl) baseline_row("PCL baseline (HF + MF frames)", *pcl);
   if (one) baseline_row("same algorithm, one pass per frame", *one);
   fmt::print("\n");
-  if (pcl) fmt::print("Throughput mavtrack / PCL baseline: **{:.1f}x** (CPU time).", pcl->cpu_s / ours.cpu_s);
-  if (one) fmt::print(" mavtrack / one pass per frame: {:.1f}x.", one->cpu_s / ours.cpu_s);
+  std::vector<std::string> notes;
+  if (pcl)
+    notes.push_back(
+        fmt::format("Throughput mavtrack / PCL baseline: **{:.1f}x** (CPU time).", pcl->cpu_s / ours.cpu_s));
+  if (one) notes.push_back(fmt::format("mavtrack / one pass per frame: {:.1f}x.", one->cpu_s / ours.cpu_s));
   if (agree)
-    fmt::print(
-        " PCL and one-pass pipelines on the same searches: largest centroid difference {:.4f} mm over {} frames, {} "
+    notes.push_back(fmt::format(
+        "PCL and one-pass pipelines on the same searches: largest centroid difference {:.4f} mm over {} frames, {} "
         "with a different neighbour count.",
-        agree->max_diff_m * 1e3, agree->compared, agree->mismatched);
-  if (!pcl_pipe) fmt::print("(built without PCL: no PCL baseline)");
+        agree->max_diff_m * 1e3, agree->compared, agree->mismatched));
+  if (!pcl_pipe) notes.push_back("Built without PCL: no PCL baseline.");
+  fmt::print("{}", fmt::join(notes, " "));
   fmt::print(
       "\n\nLatency per frame (p50 / p99 / max, ms): compute = thread CPU time of the call that emitted the "
       "estimate; frame end to estimate = that plus the wait for the packet that closed the frame.\n\n");
