@@ -38,8 +38,20 @@ TEST(Metrics, LossAndGapsAreAccountedFor) {
   EXPECT_NEAR(m.gt_duration_s, 9.0, 0.03);
   EXPECT_NEAR(m.persistence, 7.0 / 9.0, 0.01);
   EXPECT_EQ(m.track_losses, 1);
+  EXPECT_NEAR(m.false_track_s, 0.0, 1e-9);  // declared lost: no false claim
   // A stale track stops counting after max_staleness.
   std::vector<TrackSample> one{{0, truth.position(0), Eigen::Vector3d::Zero(), false}};
   const Metrics s = score_track(one, truth, 0, 10);
   EXPECT_LT(s.persistence, 0.05);
+}
+
+TEST(Metrics, FalseTrackTimeCountsConfidentWrongPositions) {
+  const Trajectory truth = make_line({0, 0, 1}, {10, 0, 1}, 1.0, 10.0);
+  auto track = follow(truth, {0, 0, 0}, 0, 10, 0.05);
+  // From 3 s to 5 s the track follows something 1 m away without declaring the loss.
+  for (auto& s : track)
+    if (s.t >= s_to_ns(3.0) && s.t < s_to_ns(5.0)) s.p += Eigen::Vector3d(0, 1, 0);
+  const Metrics m = score_track(track, truth, 0, 10);
+  EXPECT_NEAR(m.false_track_s, 2.0, 0.06);
+  EXPECT_NEAR(m.persistence, 0.8, 0.01);
 }

@@ -27,7 +27,7 @@ Metrics score_track(const std::vector<TrackSample>& track, const Trajectory& tru
   // Persistence: on a fine grid, the latest estimate (extrapolated with its velocity) must be
   // fresh, not lost and within match_distance of the truth.
   std::size_t j = 0;
-  int on = 0, total = 0;
+  int on = 0, total = 0, wrong = 0;
   bool was_on = false;
   for (double t = t_begin; t <= t_end + 1e-9; t += opt.grid_step) {
     if (!truth.available(t)) continue;
@@ -37,8 +37,10 @@ Metrics score_track(const std::vector<TrackSample>& track, const Trajectory& tru
     if (j > 0) {
       const TrackSample& s = track[j - 1];
       const double age = t - ns_to_s(s.t);
-      if (!s.lost && age <= opt.max_staleness)
+      if (!s.lost && age <= opt.max_staleness) {
         is_on = (s.p + age * s.v - truth.position(t)).norm() <= opt.match_distance;
+        if (!is_on) ++wrong;
+      }
     }
     if (is_on) {
       ++on;
@@ -49,6 +51,7 @@ Metrics score_track(const std::vector<TrackSample>& track, const Trajectory& tru
   }
   m.gt_duration_s = total * opt.grid_step;
   m.persistence = total > 0 ? static_cast<double>(on) / total : 0.0;
+  m.false_track_s = wrong * opt.grid_step;
   return m;
 }
 

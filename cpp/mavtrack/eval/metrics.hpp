@@ -32,6 +32,9 @@ struct Metrics {
   double gt_duration_s = 0;  ///< ground-truth time scored (gaps excluded)
   int estimates = 0;         ///< non-lost estimates scored
   double first_lock_s = -1;  ///< first time (s) on target; -1 when never
+  /// Ground-truth time (s) during which a fresh, non-lost track claimed a position off target:
+  /// a false position (following clutter or a distractor, or coasting through an occlusion).
+  double false_track_s = 0;
 };
 
 /// Scores `track` (time-ordered) against `truth` over [t_begin, t_end] seconds.

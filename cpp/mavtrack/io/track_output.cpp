@@ -52,12 +52,19 @@ void TrackWriter::write(const ValidationResult& v) {
 }
 
 nlohmann::json metrics_json(const Metrics& m, const RunStats& stats, double validated_fraction) {
-  return {{"ate_rmse_m", m.ate_rmse_m},         {"max_error_m", m.max_error_m},
-          {"mean_error_m", m.mean_error_m},     {"persistence", m.persistence},
-          {"track_losses", m.track_losses},     {"validated_fraction", validated_fraction},
-          {"gt_duration_s", m.gt_duration_s},   {"estimates", m.estimates},
-          {"first_lock_s", m.first_lock_s},     {"points_processed", stats.points_processed},
-          {"processing_s", stats.processing_s}, {"total_s", stats.total_s}};
+  return {{"ate_rmse_m", m.ate_rmse_m},
+          {"max_error_m", m.max_error_m},
+          {"mean_error_m", m.mean_error_m},
+          {"persistence", m.persistence},
+          {"track_losses", m.track_losses},
+          {"validated_fraction", validated_fraction},
+          {"gt_duration_s", m.gt_duration_s},
+          {"estimates", m.estimates},
+          {"first_lock_s", m.first_lock_s},
+          {"false_track_s", m.false_track_s},
+          {"points_processed", stats.points_processed},
+          {"processing_s", stats.processing_s},
+          {"total_s", stats.total_s}};
 }
 
 void write_json(const nlohmann::json& j, const std::filesystem::path& path) {
