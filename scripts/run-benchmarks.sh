@@ -98,6 +98,15 @@ if [[ $report_only == 0 ]]; then
     fi
     run "${cg[@]}" --toggle-collect='*run_one_pass_baseline*' --callgrind-out-file="$out/onepass.cg" \
       "$bench" "${prof[@]}" --baseline onepass > /dev/null 2>> "$out/valgrind.log"
+    # The tracker and the PCL baseline on the first 10 s of W2 too (the lowest CPU-time ratio).
+    prof2=(run --workload W2 --seconds 10 --cache "$cache" --kv "$out/kv-profile.txt")
+    run "$bench" "${prof2[@]}" --baseline none > /dev/null
+    run "${cg[@]}" --toggle-collect='*run_ours*' --callgrind-out-file="$out/ours-W2.cg" \
+      "$bench" "${prof2[@]}" --baseline none > /dev/null 2>> "$out/valgrind.log"
+    if [[ -n "$(val W2.pcl_pts_per_s)" ]]; then
+      run "${cg[@]}" --toggle-collect='*run_pcl_baseline*' --callgrind-out-file="$out/pcl-W2.cg" \
+        "$bench" "${prof2[@]}" --baseline pcl > /dev/null 2>> "$out/valgrind.log"
+    fi
     # LF window scaling: the validation's instructions per validation for windows of 1-5 s.
     for lf in 1 2 4 5; do
       run "$bench" run --workload W1 --seconds 12 --cache "$cache" --baseline none --lf-window "$lf" \
@@ -170,6 +179,14 @@ fi
   if [[ $have_cg == 1 ]]; then
     i1=$(ir "$out/lf1.cg" "TrajectoryValidator::validate") i5=$(ir "$out/lf5.cg" "TrajectoryValidator::validate")
     n1=$(val W1.lf1.validations) n5=$(val W1.lf5.validations)
+    for w in W1 W2; do
+      f=$out/ours-$w.cg g=$out/pcl-$w.cg
+      [[ $w == W1 ]] && f=$out/ours.cg g=$out/pcl.cg
+      if [[ -f "$g" ]]; then
+        x=$(calc "%.6g" "$(total_ir "$g") / $(total_ir "$f")")
+        goal ">= 20x the PCL baseline by instruction count ($w, first 10 s)" "$(calc "%.1fx" "$x")" "$x >= 20"
+      fi
+    done
     goal "LF validation cost grows at most linearly with the window (1 s -> 5 s)" \
       "$(calc "exponent %.2f" "log(($i5 / $n5) / ($i1 / $n1)) / log(5)")" "log(($i5 / $n5) / ($i1 / $n1)) / log(5) <= 1.1"
   fi
@@ -200,6 +217,11 @@ fi
     echo "| same algorithm, one pass per frame | $q | $(calc "%.1f" "$q / $points") |"
     echo
     [[ -f "$out/pcl.cg" ]] && echo "Instruction ratio PCL baseline / mavtrack: **$(calc "%.1fx" "$p / $o")**." && echo
+    if [[ -f "$out/pcl-W2.cg" ]]; then
+      o2=$(total_ir "$out/ours-W2.cg") p2=$(total_ir "$out/pcl-W2.cg")
+      echo "First 10 s of W2: mavtrack $o2, PCL baseline $p2 instructions; ratio **$(calc "%.1fx" "$p2 / $o2")**."
+      echo
+    fi
     echo "### Where the tracker's instructions go"
     echo
     echo "Inclusive counts (a function's share includes what it calls)."
