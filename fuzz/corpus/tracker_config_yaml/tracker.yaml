@@ -1,0 +1,75 @@
+# mavtrack tracker configuration: every key with its built-in default (docs/TRACKER.md explains
+# each choice). All keys are optional; a file only needs the ones it changes.
+
+target:
+  size: [0.098, 0.0925, 0.041]   # full extents (m): DJI Tello
+  reflectivity: 0.3              # assumed Lambertian reflectivity, only matters near the range limit
+  fill: 0.62                     # solid fraction of the yaw-averaged side view (Tello body + guard rings)
+
+sensor:
+  model: horizon                 # horizon | avia | mid40 | mid70 | mid360 | tele15
+  position: [0.0, 0.0, 0.0]      # mounting, world frame (m)
+  roll_deg: 0.0
+  pitch_deg: 0.0                 # > 0 looks up
+  yaw_deg: 0.0
+  range_noise: null              # 1-sigma range noise (m); null = data sheet
+  ground_z: null                 # world ground height (m); null = estimated around the MAV
+
+mode: adaptive                   # adaptive | fixed (the paper's single-rate baseline)
+fixed_hz: 10.0                   # frame rate in fixed mode
+
+streams:
+  hf:                            # fine-grained: the paper's >= 4 points at high speed
+    min_integration_s: 0.010
+    max_integration_s: 0.050
+    min_points: 4
+  mf:                            # persistent: the paper's >= 20 points at medium frequency
+    min_integration_s: 0.050
+    max_integration_s: 0.200
+    min_points: 20
+  lf_window_s: 2.0               # validation window (1-5 s)
+  lf_period_s: 1.0               # validate about once per second
+  density_safety: 1.5            # expected count must reach min_points x this (Poisson scatter)
+  blur_fraction: 0.5             # HF: speed x I below this fraction of the MAV's smaller horizontal size
+
+extraction:
+  gate_sigma: 3.0                # gate: 3 position sigmas + half diagonal + margin
+  gate_margin: 0.05              # m
+  gate_max_radius: 1.0           # m; gate cap while tracking
+  min_cluster_points: 1          # fewest points of a MAV-sized cluster a frame is accepted with (covariance = whole MAV)
+  nis_gate: 16.27                # innovation test, chi-square 3 dof at 99.9 %
+  motion_compensation: true      # points moved to the frame's mean time with the velocity
+  surface_bias_correction: true  # centroid shifted by the hidden half depth along the line of sight
+  ground_margin_sigma: 3.0       # ground removal margin in ground-point z-noise sigmas (>= 1 cm)
+
+fusion:
+  accel_psd: 1.0                 # white-acceleration spectral density (m^2/s^3): a^2 dt, a = 3 m/s^2, dt = 0.1 s
+  measurement_floor: 0.01        # unmodelled centroid shape error, 1 sigma (m)
+  fixed_lag_s: 0.25              # out-of-order window (> the longest MF frame)
+  initial_pos_sigma: 0.05        # uncertainty of the initial position (m)
+  initial_vel_sigma: 1.0         # uncertainty of the initial velocity (m/s)
+
+track:
+  coast_after_s: 0.25            # tracking -> coasting without a measurement for this long
+  lost_after_s: 1.0              # -> lost without a measurement for this long ...
+  lost_pos_sigma: 0.33           # ... or when the position sigma exceeds this (3 sigma = gate cap)
+  max_speed: 8.0                 # m/s, DJI Tello top speed: bounds the search region of a lost track
+  max_accel: 5.0                 # m/s^2, ~0.5 g: the search region also holds 0.5 a t^2 around the prediction
+
+validator:
+  voxel_size: 0.1
+  corridor_margin: 0.25
+  iou_threshold: 0.25
+  dimension_tolerance: 2.0
+  min_states: 5
+  min_expected: 0.5
+  min_dimension_points: 10
+
+fov:
+  enabled: true
+  max_rate: 0.8                  # rad/s
+  max_accel: 1.5                 # rad/s^2
+  margin_deg: 10
+  gain: 2.0                      # 1/s
+  lookahead_s: 0.3
+  deadband_deg: 5
