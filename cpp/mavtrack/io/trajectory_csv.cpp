@@ -112,7 +112,8 @@ MocapSamples parse_trajectory_csv(std::istream& in, const std::string& source_na
   if (!missing.empty())
     throw InputError(fmt::format("{}:{}: header lacks column(s) {} (expected 'rosbagTimestamp,...,x,y,z' or 't,x,y,z')",
                                  source_name, header_line, fmt::join(missing, ", ")));
-  const std::size_t need = std::max({*ct, *cx, *cy, *cz}) + 1;
+  // Every row must hold the seq column too: the error message quotes the bad cell.
+  const std::size_t need = std::max({*ct, *cx, *cy, *cz, cseq == kNone ? 0 : cseq}) + 1;
 
   bool first = true;
   while (std::getline(in, line)) {
