@@ -189,7 +189,8 @@ void decode_cloud(const PointCloud2Msg& msg, std::vector<Point>& out, const std:
   std::optional<TimeNs> min_t;
   std::optional<InputError> error;
   const std::uint64_t total = static_cast<std::uint64_t>(msg.width) * msg.height;
-  for (std::uint32_t r = 0; r < msg.height && !error; ++r)
+  // An empty row (width 0) ends the loop at once: a height of 2^32 alone would spin for seconds.
+  for (std::uint32_t r = 0; r < msg.height && msg.width > 0 && !error; ++r)
     for (std::uint32_t c = 0; c < msg.width; ++c) {
       const std::size_t off = static_cast<std::size_t>(r) * msg.row_step + static_cast<std::size_t>(c) * msg.point_step;
       if (off + msg.point_step > msg.data.size()) {
