@@ -57,6 +57,15 @@ TEST(TrackerConfigYaml, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(f.coast_after_s, d.coast_after_s);
   EXPECT_EQ(f.lost_after_s, d.lost_after_s);
   EXPECT_EQ(f.lost_pos_sigma, d.lost_pos_sigma);
+  EXPECT_EQ(f.background.enabled, d.background.enabled);
+  EXPECT_EQ(f.background.cell_deg, d.background.cell_deg);
+  EXPECT_EQ(f.background.min_el_deg, d.background.min_el_deg);
+  EXPECT_EQ(f.background.max_el_deg, d.background.max_el_deg);
+  EXPECT_EQ(f.background.learn_margin, d.background.learn_margin);
+  EXPECT_EQ(f.background.exclusion, d.background.exclusion);
+  EXPECT_EQ(f.background.forget_s, d.background.forget_s);
+  EXPECT_EQ(f.background.min_static_s, d.background.min_static_s);
+  EXPECT_EQ(f.background.range_tolerance, d.background.range_tolerance);
   EXPECT_EQ(f.validator.voxel_size, d.validator.voxel_size);
   EXPECT_EQ(f.validator.corridor_margin, d.validator.corridor_margin);
   EXPECT_EQ(f.validator.iou_threshold, d.validator.iou_threshold);

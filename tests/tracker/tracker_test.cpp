@@ -374,6 +374,32 @@ TEST(Tracker, HoverInFrontOfAWallThenAlongItIsNeverCapturedByTheWall) {
   EXPECT_GT(fused, 20);
 }
 
+TEST(Tracker, BackgroundModelKeepsTheTrackAlongAWallAtThirtyCentimetres) {
+  // The paper's failure case: a dark Tello flies to 0.3 m in front of a wall and along it, where
+  // the wall's returns surround the MAV's few. With the static-scene model the wall (learned
+  // while the MAV was still away from it) is not searched; without it the track is lost.
+  const Eigen::Vector3d a(5.0, -1.0, 0), b(6.0, -1.0, 0), c(6.0, 1.5, 0), z = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d vab(0.5, 0, 0), vbc(0, 0.6, 0);
+  Scenario sc = make_scenario(Trajectory({0.0, 1.5, 3.5, 4.0, 8.0, 8.5}, {a, a, b, b, c, c}, {z, z, z, z, z, z}));
+  sc.target.shape = make_tello_shape(0.1);
+  Box wall;
+  wall.center = {6.45, 0, 0.5};
+  wall.size = {0.2, 8, 3};
+  wall.reflectivity = 0.6;
+  sc.scene.boxes.push_back(wall);
+  const auto chunks = record(sc);
+  const FlightRun with = fly(sc, TrackerConfig{}, chunks);
+  TrackerConfig off;
+  off.background.enabled = false;
+  const FlightRun without = fly(sc, off, chunks);
+  report("wall 0.3 m, background", with);
+  report("wall 0.3 m, none", without);
+  // The mixed returns between the MAV and the wall are foreground and still pull the estimate at
+  // times (docs/TRACKER.md, known limitations): persistence, not the largest error, is asserted.
+  EXPECT_GT(with.metrics.persistence, 0.9);
+  EXPECT_GT(with.metrics.persistence, without.metrics.persistence + 0.3);
+}
+
 TEST(Tracker, SkipsNoReturnsAndNonFinitePoints) {
   TrackerConfig cfg;
   Tracker tracker(cfg);

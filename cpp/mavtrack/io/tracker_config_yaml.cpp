@@ -59,7 +59,8 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
   const YAML::Node root = r.load(yaml_text);
   if (root.IsNull()) return c;
   r.map(root, "",
-        {"target", "sensor", "mode", "fixed_hz", "streams", "extraction", "fusion", "track", "validator", "fov"},
+        {"target", "sensor", "mode", "fixed_hz", "streams", "extraction", "fusion", "track", "validator", "fov",
+         "background"},
         [&](const std::string& key, const YAML::Node& n, const std::string& path) {
           if (key == "target") {
             r.map(n, path, {"size", "reflectivity", "fill"},
@@ -172,8 +173,26 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                     if (k == "lookahead_s") c.fov.lookahead_s = r.non_negative(v, p);
                     if (k == "deadband_deg") c.fov.deadband_deg = r.non_negative(v, p);
                   });
+          } else if (key == "background") {
+            r.map(n, path,
+                  {"enabled", "cell_deg", "min_el_deg", "max_el_deg", "learn_margin", "exclusion", "forget_s",
+                   "min_static_s", "range_tolerance"},
+                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                    auto& b = c.background;
+                    if (k == "enabled") b.enabled = r.boolean(v, p);
+                    if (k == "cell_deg") b.cell_deg = r.positive(v, p);
+                    if (k == "min_el_deg") b.min_el_deg = r.number(v, p);
+                    if (k == "max_el_deg") b.max_el_deg = r.number(v, p);
+                    if (k == "learn_margin") b.learn_margin = r.non_negative(v, p);
+                    if (k == "exclusion") b.exclusion = r.non_negative(v, p);
+                    if (k == "forget_s") b.forget_s = r.positive(v, p);
+                    if (k == "min_static_s") b.min_static_s = r.non_negative(v, p);
+                    if (k == "range_tolerance") b.range_tolerance = r.non_negative(v, p);
+                  });
           }
         });
+  if (c.background.min_el_deg >= c.background.max_el_deg)
+    throw InputError(fmt::format("{}: background.min_el_deg must be below background.max_el_deg", source_name));
   if (c.hf.max_integration_s > c.mf.max_integration_s)
     throw InputError(fmt::format("{}: streams.hf.max_integration_s exceeds streams.mf.max_integration_s", source_name));
   return c;

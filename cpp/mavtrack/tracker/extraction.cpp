@@ -61,10 +61,10 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     const double dt = ns_to_s(wp.t - in.t_ref);
     const Eigen::Vector3d q = wp.p.cast<double>() - in.p_pred - in.v * dt;
     const double q2 = q.squaredNorm();
-    if (q2 <= r2)
+    if (q2 <= r2 && !wp.background)
       gated_.push_back({q, wp.t});
     else if (q2 <= reach2)
-      shell_.push_back({q, wp.t});
+      shell_.push_back({q, wp.t, wp.background});
   }
   r.gated = static_cast<int>(gated_.size());
   if (gated_.empty()) return r;
@@ -77,6 +77,9 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     radius += 0.5 * in.v.norm() * ns_to_s(span);
   }
   const double rc2 = radius * radius, outer2 = 4.0 * rc2;
+  // While tracking, the gate is small and the filter rejects stray returns: background points do
+  // not count against a cluster (the MAV brushing past a column stays MAV-sized).
+  const double depth_tol = -1.0;
   assigned_.assign(gated_.size(), 0);
   for (int k = 0; k < kMaxCandidates; ++k) {
     const std::size_t seed = take_nearest_unassigned();
@@ -90,8 +93,7 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
       if (q2 <= rc2) assigned_[i] = 1;
       if (q2 <= outer2) ++n_outer;
     }
-    for (const Gated& g : shell_)
-      if ((g.p - c).squaredNorm() <= outer2) ++n_outer;
+    n_outer += shell_count(c, (in.p_pred + c - in.sensor_origin).normalized(), outer2, depth_tol);
     // The same size test as reacquisition: a patch of a wall or a person has points all around
     // it, a MAV (even a single return of one) has an (almost) empty neighbourhood.
     if (!is_mav_sized(n, n_outer)) {
@@ -102,6 +104,16 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     return r;
   }
   return r;
+}
+
+int Extractor::shell_count(const Eigen::Vector3d& c, const Eigen::Vector3d& los, double outer2,
+                           double depth_tol) const {
+  int n = 0;
+  for (const Gated& g : shell_) {
+    const Eigen::Vector3d d = g.p - c;
+    if (d.squaredNorm() <= outer2 && (!g.background || std::abs(d.dot(los)) <= depth_tol)) ++n;
+  }
+  return n;
 }
 
 std::size_t Extractor::take_nearest_unassigned() {
@@ -199,15 +211,17 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
   r = Extraction{};
   gated_.clear();
   const double r2 = in.radius * in.radius;
+  shell_.clear();
   for (const WorldPoint& wp : points) {
     const Eigen::Vector3d q = wp.p.cast<double>() - in.center;
-    if (q.squaredNorm() <= r2) gated_.push_back({q, wp.t});
+    if (q.squaredNorm() <= r2) (wp.background ? shell_ : gated_).push_back({q, wp.t, wp.background});
   }
   r.gated = static_cast<int>(gated_.size());
   if (gated_.empty()) return r;
   assigned_.assign(gated_.size(), 0);
   const double rc = cluster_radius_ + 3.0 * in.point_sigma;
   const double rc2 = rc * rc, outer2 = 4.0 * rc2;
+  const double depth_tol = rc;
   // The prediction's uncertainty plus the spread of the MAV's own points about its centre.
   const double half_diag = 0.5 * cluster_radius_;
   const Eigen::Matrix3d S = in.cov + (half_diag * half_diag / 3.0) * Eigen::Matrix3d::Identity();
@@ -226,6 +240,7 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
       if (q2 <= rc2) assigned_[i] = 1;
       if (q2 <= outer2) ++n_outer;
     }
+    n_outer += shell_count(c, (in.center + c - in.sensor_origin).normalized(), outer2, depth_tol);
     const bool mav_sized = is_mav_sized(n, n_outer);
     int needed = in.min_points;
     if (in.density) {

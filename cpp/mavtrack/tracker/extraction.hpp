@@ -88,7 +88,13 @@ class Extractor {
   struct Gated {
     Eigen::Vector3d p;  // motion-compensated (when enabled) relative to the prediction's path
     TimeNs t;
+    bool background = false;
   };
+  // Points of the size test's shell around a cluster at `c`: every foreground point, and the
+  // background points within depth_tol of the cluster's depth along `los` (a leftover return of
+  // a column has the column around it; a MAV in front of a wall does not continue into the wall
+  // behind it). A negative depth_tol counts no background point.
+  int shell_count(const Eigen::Vector3d& c, const Eigen::Vector3d& los, double outer2, double depth_tol) const;
   // Mean shift from `c` over the gated points with window radius sqrt(rc2); returns the count.
   int mean_shift(Eigen::Vector3d& c, double rc2) const;
   /// Index of the unassigned gated point nearest the prediction (gated_.size() when none), marked

@@ -17,6 +17,8 @@ constexpr TimeNs kMaxSliceNs = 5'000'000;
 constexpr double kGroundWindowS = 0.5;
 // Compact the point buffer once this many dead points sit in front of it.
 constexpr std::size_t kCompactAfter = 1 << 14;
+// Far from the search region the background model learns from one return in this many.
+constexpr unsigned kBackgroundStride = 8;
 // Change of track confidence per validation verdict.
 constexpr double kConfidenceStep = 0.25;
 
@@ -35,7 +37,8 @@ Tracker::Tracker(TrackerConfig config)
       extractor_(config_),
       kf_(config_.accel_psd, config_.fixed_lag_s),
       validator_(config_.validator, density_),
-      fov_(config_.fov, *spec_, config_.sensor_pose) {
+      fov_(config_.fov, *spec_, config_.sensor_pose),
+      background_(config_.background) {
   buffer_.reserve(1 << 16);
   mount_R_ = config_.sensor_pose.to_world(0.0).linear();
   cached_R_ = mount_R_;
@@ -59,6 +62,7 @@ void Tracker::initialize(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::
   begin_ = 0;
   history_.clear();
   ground_.clear();
+  background_.clear();
   fov_.reset();
   last_point_t_ = t;
   streams_.clear();
@@ -298,21 +302,44 @@ void Tracker::insert_slice(std::span<const Point> pts) {
           : ground_cut;
   const double drop_z = origin.z() - (ground ? *ground : 0.0);
   const float blind2 = static_cast<float>(spec_->min_range * spec_->min_range);
+  // The static-scene model learns from a margin around the search region too, so that a wall is
+  // known before the MAV reaches it; returns of the MAV itself (near the prediction) are never
+  // learned, or a hovering MAV would become background.
+  const bool background = config_.background.enabled;
+  const double learn_r = r + (background ? config_.background.learn_margin : 0.0);
+  const float learn2 = static_cast<float>(learn_r * learn_r);
+  const double excl = 0.5 * config_.target_size.norm() + config_.background.exclusion;
+  const float excl2 = static_cast<float>(excl * excl);
+  const float bg_noise = static_cast<float>(3.0 * point_sigma(cs.norm()));
+  const Eigen::Vector3f cwf = cw.cast<float>();
   any_point_ = true;
   for (const Point& pt : pts) {
     if (pt.t < last_point_t_) continue;  // out of order: the windows before it are closed
     last_point_t_ = pt.t;
-    if (!((pt.xyz - cs).squaredNorm() < r2)) continue;  // also rejects NaN and Inf
+    const float q2 = (pt.xyz - cs).squaredNorm();
+    // Beyond the margin the background still learns from every kBackgroundStride-th return, so
+    // that a column far from the MAV is known by the time a lost track's search reaches it.
+    const bool sampled = background && ++background_counter_ % kBackgroundStride == 0;
+    if (!(q2 < learn2) && !(sampled && pt.xyz.allFinite())) continue;  // also rejects NaN and Inf
     if (pt.is_no_return()) continue;
     // The data sheet's blind zone: nothing nearer is a measurement of the MAV (or of anything).
     if (pt.xyz.squaredNorm() < blind2) continue;
     Eigen::Vector3f pw;
+    bool is_background = false;
     if (turning) {
       const Eigen::Matrix3d R =
           Eigen::AngleAxisd(robot_yaw(pt.t), Eigen::Vector3d::UnitZ()).toRotationMatrix() * mount_R_;
       pw = (R * pt.xyz.cast<double>()).cast<float>() + of;
     } else {
       pw = Rm * pt.xyz + of;
+    }
+    if (background) {
+      const Eigen::Vector3f rel = pw - of;
+      if ((pw - cwf).squaredNorm() > excl2) background_.learn(rel, pt.t);
+      if (!(q2 < r2)) continue;
+      is_background = background_.is_background(rel, bg_noise);
+    } else if (!(q2 < r2)) {
+      continue;
     }
     const double dx = pw.x() - cw.x(), dy = pw.y() - cw.y();
     if (sample_ground && dx * dx + dy * dy >= in2 && pw.z() < sample_top) ground_.add(pt.t, pw.z());
@@ -323,7 +350,7 @@ void Tracker::insert_slice(std::span<const Point> pts) {
       const double margin = std::max(config_.ground_margin_sigma * std::hypot(sr * sin_e, range * sa * cos_e), 0.01);
       if (pw.z() < *ground + margin) continue;
     }
-    buffer_.push_back({pw, pt.t});
+    buffer_.push_back({pw, pt.t, is_background});
   }
 }
 

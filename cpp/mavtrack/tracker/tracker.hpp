@@ -98,6 +98,8 @@ class Tracker {
   KalmanFilter kf_;
   TrajectoryValidator validator_;
   FovController fov_;
+  BackgroundModel background_;
+  unsigned background_counter_ = 0;
 
   std::vector<Stream> streams_;  // HF, MF (adaptive) or the single fixed stream
   TimeNs lf_next_ = 0;

@@ -8,6 +8,7 @@
 
 #include "mavtrack/core/pose.hpp"
 #include "mavtrack/core/sensor_spec.hpp"
+#include "mavtrack/tracker/background_model.hpp"
 #include "mavtrack/tracker/fov_controller.hpp"
 #include "mavtrack/tracker/trajectory_validator.hpp"
 
@@ -102,6 +103,9 @@ struct TrackerConfig {
   // --- low-frequency validation and keep-in-FoV control ---------------------------------------
   ValidatorConfig validator;
   FovControllerConfig fov;
+  /// Static-scene model that keeps walls, columns and the floor out of the MAV's search (valid
+  /// while the robot stands or only turns about the sensor).
+  BackgroundConfig background;
 };
 
 }  // namespace mavtrack

@@ -168,6 +168,7 @@ ValidationResult TrajectoryValidator::validate(std::span<const StateSample> stat
   std::vector<double> cross, vertical;
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   for (const WorldPoint& wp : points) {
+    if (wp.background) continue;
     if (wp.t < res.t_begin || wp.t > res.t_end) continue;
     const Eigen::Vector3d q = wp.p.cast<double>();
     if ((q.array() < lo.array()).any() || (q.array() > hi.array()).any()) continue;

@@ -24,6 +24,9 @@ struct StateSample {
 struct WorldPoint {
   Eigen::Vector3f p;
   TimeNs t;
+  /// At a learned static surface (BackgroundModel): never part of the MAV, but still evidence
+  /// that a cluster continues beyond the MAV's size.
+  bool background = false;
 };
 
 struct ValidatorConfig {

@@ -1,0 +1,21 @@
+# The paper's failure case: the Tello flies along a wall 0.3 m in front of it, where beams half on
+# the MAV and half on the wall return mixed points between them, then brushes past a column.
+description: Tello 0.3 m from a wall and past a column, Livox Horizon
+seed: 31
+sensor:
+  model: horizon
+  position: [0, 0, 0.5]
+  rpy: [0, 6, 0]
+scene:
+  ground_z: 0.0
+  boxes:
+    - {center: [8.15, 0, 2], size: [0.3, 12, 4], reflectivity: 0.6}    # wall behind the flight line
+    - {center: [5.5, -1.2, 1.5], size: [0.4, 0.4, 3], reflectivity: 0.5} # column the MAV brushes
+target:
+  model: tello
+  reflectivity: 0.1
+trajectory:
+  type: waypoints
+  points: [[7.7, 3, 1.2], [7.7, -2, 1.3], [5.9, -1.2, 1.3], [5.0, -1.5, 1.2], [3, -1, 1.0]]
+  speed: [1.2, 1.0, 0.6, 1.0]
+  start_time: 1

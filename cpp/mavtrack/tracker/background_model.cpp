@@ -1,0 +1,71 @@
+#include "mavtrack/tracker/background_model.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace mavtrack {
+
+BackgroundModel::BackgroundModel(const BackgroundConfig& config) : config_(config) {
+  if (!config_.enabled) return;
+  const double cell = std::max(config_.cell_deg, 0.01);
+  cols_ = static_cast<int>(std::ceil(360.0 / cell));
+  rows_ = static_cast<int>(std::ceil(std::max(config_.max_el_deg - config_.min_el_deg, cell) / cell));
+  inv_cell_ = static_cast<float>(180.0 / std::numbers::pi / cell);
+  min_el_ = static_cast<float>(config_.min_el_deg * std::numbers::pi / 180.0);
+  forget_ = static_cast<float>(config_.forget_s);
+  min_static_ = static_cast<float>(config_.min_static_s);
+  cells_.assign(static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_), Cell{});
+}
+
+void BackgroundModel::clear() {
+  std::fill(cells_.begin(), cells_.end(), Cell{});
+  t0_ = -1;
+}
+
+bool BackgroundModel::locate(const Eigen::Vector3f& rel, std::size_t& index, float& range) const {
+  if (cells_.empty()) return false;
+  const float h = std::hypot(rel.x(), rel.y());
+  range = std::hypot(h, rel.z());
+  if (!(range > 1e-3f)) return false;
+  const float az = std::atan2(rel.y(), rel.x()) + static_cast<float>(std::numbers::pi);
+  const float el = std::atan2(rel.z(), h);
+  const int c = static_cast<int>(az * inv_cell_);
+  const int r = static_cast<int>((el - min_el_) * inv_cell_);
+  if (r < 0 || r >= rows_) return false;
+  index =
+      static_cast<std::size_t>(r) * static_cast<std::size_t>(cols_) + static_cast<std::size_t>(std::min(c, cols_ - 1));
+  return true;
+}
+
+void BackgroundModel::learn(const Eigen::Vector3f& rel, TimeNs t) {
+  std::size_t i = 0;
+  float range = 0;
+  if (!locate(rel, i, range)) return;
+  if (t0_ < 0) t0_ = t;
+  const float now = static_cast<float>(ns_to_s(t - t0_));
+  const float tol = static_cast<float>(config_.range_tolerance);
+  Cell& c = cells_[i];
+  for (Surface& s : c.s)
+    if (s.range > 0 && std::abs(range - s.range) <= tol) {
+      s.range = std::max(s.range, range);  // the surface again
+      s.seen = now;
+      return;
+    }
+  // A new surface takes a free slot, or the one not seen for longest once it has not been seen
+  // for forget_s (a surface that is still there keeps its slot; a MAV passing through a cell
+  // whose slots both hold live surfaces is ignored).
+  Surface& old = c.s[0].seen <= c.s[1].seen ? c.s[0] : c.s[1];
+  if (old.range == 0 || now - old.seen > forget_) old = {range, now, now};
+}
+
+bool BackgroundModel::is_background(const Eigen::Vector3f& rel, float noise) const {
+  std::size_t i = 0;
+  float range = 0;
+  if (!locate(rel, i, range)) return false;
+  const float tol = static_cast<float>(config_.range_tolerance) + noise;
+  for (const Surface& s : cells_[i].s)
+    if (s.range > 0 && s.seen - s.first >= min_static_ && std::abs(range - s.range) <= tol) return true;
+  return false;
+}
+
+}  // namespace mavtrack

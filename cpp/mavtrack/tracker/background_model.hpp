@@ -1,0 +1,62 @@
+// Online static-scene model: for every direction from the sensor (a cell of a world azimuth x
+// elevation grid), the farthest surface recently seen through it. Anything in front of that
+// surface is foreground (the MAV, a person, mixed returns between the MAV and a wall); a return
+// at the surface is the wall, column or floor behind and is not searched for the MAV.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "mavtrack/core/point.hpp"
+
+namespace mavtrack {
+
+struct BackgroundConfig {
+  bool enabled = true;
+  double cell_deg = 0.25;     ///< grid resolution: about a third of a Tello at 8 m
+  double min_el_deg = -60.0;  ///< elevation range covered (world frame, from the sensor)
+  double max_el_deg = 60.0;
+  double learn_margin = 1.5;  ///< learned around the search region out to this far (m)
+  double exclusion = 0.1;     ///< not learned within the MAV's half diagonal plus this of the track (m)
+  double forget_s = 5.0;      ///< a surface not seen again for this long gives way to a nearer one
+  /// A surface is background once returns have reached it over this long: a MAV passing through a
+  /// cell leaves it within a fraction of a second, a wall stays.
+  double min_static_s = 1.0;
+  double range_tolerance = 0.08;  ///< returns this close to the surface are background (m), plus noise
+};
+
+class BackgroundModel {
+ public:
+  explicit BackgroundModel(const BackgroundConfig& config);
+
+  /// Learns one return at `rel` (world axes, relative to the sensor origin) measured at `t`.
+  void learn(const Eigen::Vector3f& rel, TimeNs t);
+  /// True when `rel` lies at the learned surface of its direction, within range_tolerance +
+  /// `noise` (m).
+  bool is_background(const Eigen::Vector3f& rel, float noise) const;
+  void clear();
+
+ private:
+  // One static surface seen through a cell (times in seconds since the first learned return).
+  struct Surface {
+    float range = 0;  // m; 0 = free
+    float first = 0;  // first time a return reached it
+    float seen = 0;   // last time a return reached it
+  };
+  // Two surfaces per cell: at the edge of a column a cell sees both the column and the wall
+  // behind it, and both are background.
+  struct Cell {
+    Surface s[2];
+  };
+  // Index of the cell of `rel` and its range; false outside the grid.
+  bool locate(const Eigen::Vector3f& rel, std::size_t& index, float& range) const;
+
+  BackgroundConfig config_;
+  int cols_ = 0, rows_ = 0;
+  float inv_cell_ = 0, min_el_ = 0;
+  float forget_ = 0, min_static_ = 0;
+  TimeNs t0_ = -1;
+  std::vector<Cell> cells_;
+};
+
+}  // namespace mavtrack
