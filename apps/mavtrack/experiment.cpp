@@ -355,6 +355,33 @@ Section real_flights(const Context& ctx) {
   return s;
 }
 
+/// The adversity scenarios (SCENARIOS/adversity): walls, occlusion, distractors, take-off.
+Section adversity(const Context& ctx) {
+  std::vector<Job> jobs;
+  for (const auto& f : scenario_files(ctx.scenarios / "adversity"))
+    jobs.push_back({f, f.stem().string(), ctx.mode, {}});
+  const std::vector<Row> rows = run_jobs(jobs, ctx);
+  Section s{"adversity", "Walls, occlusion, distractors and take-off", "", {}, {}, {}};
+  s.text =
+      "Scenarios built to break a tracker (config/scenarios/adversity): a Tello 0.3 m from a wall and brushing past a "
+      "column, hidden behind a column for ~2.5 s, walking people and a larger drone crossing near it, and a take-off "
+      "from the ground. False track: ground-truth time during which a fresh, non-lost track claimed a position more "
+      "than 0.3 m from the MAV.";
+  Table t{{"scenario", "ATE RMSE (cm)", "max error (cm)", "persistence", "losses", "false track (s)"}, {}};
+  std::ofstream csv(ctx.out / "adversity.csv");
+  csv << "scenario,ate_rmse_m,max_error_m,persistence,track_losses,false_track_s\n";
+  for (const Row& r : rows) {
+    const Metrics& m = r.metrics;
+    csv << fmt::format("{},{:.4f},{:.4f},{:.4f},{},{:.2f}\n", r.flight, m.ate_rmse_m, m.max_error_m, m.persistence,
+                       m.track_losses, m.false_track_s);
+    t.rows.push_back({r.flight, fmt::format("{:.1f}", 100 * m.ate_rmse_m), fmt::format("{:.1f}", 100 * m.max_error_m),
+                      fmt::format("{:.3f}", m.persistence), std::to_string(m.track_losses),
+                      fmt::format("{:.2f}", m.false_track_s)});
+  }
+  s.tables.push_back(t);
+  return s;
+}
+
 /// Fraction of `v` satisfying `pred` (0 for an empty sample).
 template <class T, class Pred>
 double fraction(const std::vector<T>& v, Pred pred) {
@@ -606,10 +633,12 @@ void add_experiment(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("experiment", "Run the experiments; tables, figures and DIR/report.html");
-  cmd->add_option("name", args->name,
-                  "density | speed | trajectories | sensors | real-flights | validation | all (see docs/RESULTS.md)")
+  cmd->add_option(
+         "name", args->name,
+         "density | speed | trajectories | sensors | real-flights | validation | adversity | all (see docs/RESULTS.md)")
       ->required()
-      ->check(CLI::IsMember({"density", "speed", "trajectories", "sensors", "real-flights", "validation", "all"}));
+      ->check(CLI::IsMember(
+          {"density", "speed", "trajectories", "sensors", "real-flights", "validation", "adversity", "all"}));
   cmd->add_option("--out", args->out, "Output directory")->required();
   cmd->add_option("--config", args->config, "Tracker configuration (YAML)");
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ (sensors, real-flights)");
@@ -628,8 +657,10 @@ void add_experiment(CLI::App& app) {
     make_output_dir(ctx.out);
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, ctx.threads);
     const std::vector<std::pair<std::string, Section (*)(const Context&)>> all{
-        {"density", density},           {"speed", speed},          {"trajectories", trajectories}, {"sensors", sensors},
-        {"real-flights", real_flights}, {"validation", validation}};
+        {"density", density},           {"speed", speed},
+        {"trajectories", trajectories}, {"sensors", sensors},
+        {"real-flights", real_flights}, {"validation", validation},
+        {"adversity", adversity}};
     std::vector<Section> sections;
     for (const auto& [name, run] : all) {
       if (args->name != "all" && args->name != name) continue;
