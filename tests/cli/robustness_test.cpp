@@ -26,11 +26,13 @@
 #include <vector>
 
 #include "mavtrack/core/error.hpp"
+#include "mavtrack/io/pcd.hpp"
 #include "mavtrack/io/ply_recording.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/trajectory_csv.hpp"
 
 namespace fs = std::filesystem;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 namespace {
@@ -376,4 +378,32 @@ TEST(RobustnessReaders, RosbagRowWithoutItsSeqCellIsAShortRow) {
     EXPECT_THAT(e.what(), HasSubstr("flight.csv:3"));
     EXPECT_THAT(e.what(), HasSubstr("expected at least 5 cells, got 4"));
   }
+}
+
+TEST(RobustnessReaders, PcdCompressedBlockSizesAreCheckedBeforeAllocating) {
+  // Found by fuzz/pcd_fuzz: a block header declaring ~4 GB made the reader allocate it first.
+  const fs::path path = fs::temp_directory_path() / ("mavtrack_robustness_" + std::to_string(::getpid()) + ".pcd");
+  auto write = [&](std::uint32_t csize, std::uint32_t usize) {
+    std::ofstream out(path, std::ios::binary);
+    out << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000000\nHEIGHT 1\n"
+           "POINTS 1000000\nDATA binary_compressed\n";
+    const std::uint32_t sizes[2] = {csize, usize};
+    out.write(reinterpret_cast<const char*>(sizes), sizeof sizes);
+    out << std::string(64, '\0');
+  };
+  auto error = [&]() -> std::string {
+    try {
+      mavtrack::PcdReader reader(path);
+      for (mavtrack::PointChunk c; reader.next(c);) {
+      }
+    } catch (const mavtrack::InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  write(0xF0000000u, 12000000u);
+  EXPECT_THAT(error(), AllOf(HasSubstr(path.string()), HasSubstr("compressed block declares 4026531840 bytes")));
+  write(64u, 12000000u);
+  EXPECT_THAT(error(), AllOf(HasSubstr(path.string()), HasSubstr("cannot hold 12000000 bytes")));
+  fs::remove(path);
 }

@@ -345,6 +345,20 @@ void PcdReader::decompress() {
         fmt::format("{}: byte offset {}: binary_compressed block holds {} bytes, {} points x {} bytes "
                     "declared",
                     file, offset_ + 4, usize, info_.points, record_size_));
+  // Both sizes come from the file: check them before allocating. The compressed block must fit in
+  // the rest of the file, and LZF expands at most 88-fold (a 3-byte back reference copies up to
+  // 264 bytes), so a larger uncompressed size is corrupt.
+  const std::streampos at = in_.tellg();
+  in_.seekg(0, std::ios::end);
+  const std::uint64_t left = static_cast<std::uint64_t>(in_.tellg() - at);
+  in_.seekg(at);
+  if (csize > left)
+    throw InputError(
+        fmt::format("{}: truncated at byte offset {}: compressed block declares {} bytes, the file holds {}", file,
+                    offset_ + 8 + left, csize, left));
+  if (usize / 88 > csize)
+    throw InputError(fmt::format("{}: byte offset {}: a compressed block of {} bytes cannot hold {} bytes", file,
+                                 offset_, csize, usize));
   std::vector<unsigned char> c(csize);
   in_.read(reinterpret_cast<char*>(c.data()), static_cast<std::streamsize>(csize));
   if (static_cast<std::uint32_t>(in_.gcount()) != csize)
