@@ -56,7 +56,10 @@ double load_double(const std::uint8_t* p, T type) {
 std::int64_t load_int(const std::uint8_t* p, T type) {
   if (type == T::uint32) return load<std::uint32_t>(p);
   if (type == T::int32) return load<std::int32_t>(p);
-  return static_cast<std::int64_t>(load_double(p, type));
+  // A float field read as an integer (a float `line`): NaN and out-of-range values give 0, where
+  // the conversion would be undefined.
+  const double v = load_double(p, type);
+  return std::abs(v) < 9.2e18 ? static_cast<std::int64_t>(v) : 0;
 }
 
 struct Field {
