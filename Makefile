@@ -5,7 +5,7 @@ CMAKE_FLAGS ?=
 # The default build includes the ROS 1 bag library, node and tests (docs/ROS.md).
 ROS_FLAGS ?= -DMAVTRACK_ROS=ON
 
-.PHONY: all deps build demo test bench asan format format-check clean
+.PHONY: all deps build demo test bench asan fuzz format format-check clean
 
 all: build
 
@@ -40,6 +40,12 @@ asan:
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir build-asan --output-on-failure -j $(JOBS) -LE slow
 
+# libFuzzer on every reader (clang 14, ASan+UBSan), FUZZ_SECONDS per target (docs/RELIABILITY.md).
+FUZZ_SECONDS ?= 60
+fuzz:
+	@bash scripts/install-deps.sh dev
+	bash scripts/run-fuzzers.sh $(FUZZ_SECONDS)
+
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')
 
@@ -48,4 +54,4 @@ format-check:
 	clang-format --dry-run --Werror $$(git ls-files '*.cpp' '*.hpp')
 
 clean:
-	rm -rf $(BUILD) build-asan
+	rm -rf $(BUILD) build-asan build-fuzz
