@@ -5,8 +5,9 @@
 # Exits non-zero on any finding: a crash, sanitizer report, leak, uncaught exception other than
 # InputError, an input taking longer than 10 s, or more than 2 GB of memory.
 #   scripts/run-fuzzers.sh [SECONDS] [TARGET...]      (targets: e.g. pcd lvx; default: all)
-# MAVTRACK_FUZZ_ROS=0|1 excludes/includes the ROS bag target (default: when rosbag_storage is
-# installed). Findings are written to build-fuzz/findings/<target>/, logs to build-fuzz/logs/.
+# MAVTRACK_FUZZ_ROS=1 adds the ROS bag target (a ROS build; off by default: rosbag_storage itself
+# has an open heap overflow on damaged bags, docs/RELIABILITY.md). Findings are written to
+# build-fuzz/findings/<target>/, logs to build-fuzz/logs/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -14,13 +15,8 @@ shift || true
 build=build-fuzz
 jobs=${JOBS:-2}
 
-ros=${MAVTRACK_FUZZ_ROS:-auto}
-if [[ "$ros" == auto ]]; then
-  ros=0
-  [[ -f /usr/include/rosbag/bag.h ]] && ros=1
-fi
 ros_flag=OFF
-[[ "$ros" == 1 ]] && ros_flag=ON
+[[ "${MAVTRACK_FUZZ_ROS:-0}" == 1 ]] && ros_flag=ON
 
 CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMAVTRACK_FUZZ=ON \
   -DMAVTRACK_WERROR=ON -DMAVTRACK_TESTS=OFF -DMAVTRACK_BENCH=OFF -DMAVTRACK_ROS="$ros_flag" > /dev/null
