@@ -211,8 +211,14 @@ void decode_cloud(const PointCloud2Msg& msg, std::vector<Point>& out, const std:
       if (tag) p.tag = static_cast<std::uint8_t>(load_int(d + tag->offset, tag->type));
       if (line) p.line = static_cast<std::uint8_t>(load_int(d + line->offset, line->type));
       if (time) {
-        p.t = is_float(time->type) ? std::llround(load_double(d + time->offset, time->type) * scale)
-                                   : load_int(d + time->offset, time->type);
+        // A float time beyond 2^62 ns (146 years) or NaN is corrupt: it would overflow below.
+        const double ft = is_float(time->type) ? load_double(d + time->offset, time->type) * scale : 0.0;
+        if (!(std::abs(ft) < 0x1p62)) {
+          error.emplace(fmt::format("{}: PointCloud2 point {} of {} has an impossible time {}", context,
+                                    static_cast<std::uint64_t>(r) * msg.width + c, total, ft));
+          break;
+        }
+        p.t = is_float(time->type) ? std::llround(ft) : load_int(d + time->offset, time->type);
         min_t = min_t ? std::min(*min_t, p.t) : p.t;
       } else {
         p.t = msg.stamp;
