@@ -25,7 +25,10 @@ cmake --build "$build" -j "$jobs" --target fuzzers
 targets=("$@")
 if [[ ${#targets[@]} == 0 ]]; then
   for f in "$build"/fuzz/*_fuzz; do
-    targets+=("$(basename "$f" _fuzz)")
+    t=$(basename "$f" _fuzz)
+    # A binary left from an earlier ROS configuration is not part of this one.
+    [[ "$t" == bag && "$ros_flag" == OFF ]] && continue
+    targets+=("$t")
   done
 fi
 
