@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -283,7 +284,7 @@ TEST_F(Robustness, BackwardsAndDuplicatedTimesStillTrack) {
   check_tum(dir_ / "out");
 }
 
-TEST_F(Robustness, GapOfSecondsCoastsThenLosesNeverInvents) {
+TEST_F(Robustness, GapOfSecondsCoastsLosesAndReacquires) {
   const fs::path input = rewrite("gap.ply", [](std::vector<mavtrack::Point>& pts) {
     std::erase_if(pts, [](const mavtrack::Point& p) { return p.t >= 800'000'000 && p.t < 2'000'000'000; });
   });
@@ -299,6 +300,8 @@ TEST_F(Robustness, GapOfSecondsCoastsThenLosesNeverInvents) {
       EXPECT_NE(row.status, "tracking") << row.t;
     }
   EXPECT_GT(in_gap, 0);
+  // When the points return, the lost track is picked up again.
+  EXPECT_TRUE(std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.t > 2.1 && r.status == "tracking"; }));
   expect_sane(rows, 0.5);
   check_tum(dir_ / "out");
 }
