@@ -1,9 +1,24 @@
 #include "mavtrack/tracker/background_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 namespace mavtrack {
+namespace {
+// atan2 to ~1e-5 rad (Abramowitz & Stegun 4.4.49 on the reduced octant): a cell is 4e-3 rad, and
+// the library call would be most of the cost of learning a return.
+float fast_atan2(float y, float x) {
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float hi = std::max(ax, ay), lo = std::min(ax, ay);
+  if (hi == 0.f) return 0.f;
+  const float t = lo / hi, t2 = t * t;
+  float a = t * (0.9998660f + t2 * (-0.3302995f + t2 * (0.1801410f + t2 * (-0.0851330f + t2 * 0.0208351f))));
+  if (ay > ax) a = static_cast<float>(std::numbers::pi / 2) - a;
+  if (x < 0.f) a = static_cast<float>(std::numbers::pi) - a;
+  return y < 0.f ? -a : a;
+}
+}  // namespace
 
 BackgroundModel::BackgroundModel(const BackgroundConfig& config) : config_(config) {
   if (!config_.enabled) return;
@@ -24,11 +39,12 @@ void BackgroundModel::clear() {
 
 bool BackgroundModel::locate(const Eigen::Vector3f& rel, std::size_t& index, float& range) const {
   if (cells_.empty()) return false;
-  const float h = std::hypot(rel.x(), rel.y());
-  range = std::hypot(h, rel.z());
+  const float h2 = rel.x() * rel.x() + rel.y() * rel.y();
+  const float h = std::sqrt(h2);
+  range = std::sqrt(h2 + rel.z() * rel.z());
   if (!(range > 1e-3f)) return false;
-  const float az = std::atan2(rel.y(), rel.x()) + static_cast<float>(std::numbers::pi);
-  const float el = std::atan2(rel.z(), h);
+  const float az = fast_atan2(rel.y(), rel.x()) + static_cast<float>(std::numbers::pi);
+  const float el = fast_atan2(rel.z(), h);
   const int c = static_cast<int>(az * inv_cell_);
   const int r = static_cast<int>((el - min_el_) * inv_cell_);
   if (r < 0 || r >= rows_) return false;

@@ -18,7 +18,7 @@ constexpr double kGroundWindowS = 0.5;
 // Compact the point buffer once this many dead points sit in front of it.
 constexpr std::size_t kCompactAfter = 1 << 14;
 // Far from the search region the background model learns from one return in this many.
-constexpr unsigned kBackgroundStride = 8;
+constexpr unsigned kBackgroundStride = 32;
 // Change of track confidence per validation verdict.
 constexpr double kConfidenceStep = 0.25;
 
