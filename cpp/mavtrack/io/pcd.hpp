@@ -14,6 +14,7 @@
 #include "mavtrack/core/point.hpp"
 #include "mavtrack/core/pose.hpp"
 #include "mavtrack/core/sensor_spec.hpp"
+#include "mavtrack/io/point_batcher.hpp"
 
 namespace mavtrack {
 
@@ -71,8 +72,7 @@ class PcdReader : public PointSource {
   std::uint64_t offset_ = 0, line_no_ = 0;  // position of the next record / ASCII line
   std::vector<unsigned char> soa_;          // binary_compressed: the decompressed columns
   bool time_decided_ = false, time_in_ns_ = false, time_absolute_ = false;
-  std::optional<InputError> pending_;
-  bool done_ = false;
+  PointBatcher batcher_;
 };
 
 /// Writes a PCD file with fields x y z intensity (F4), tag line (U1) and timestamp (F8, seconds

@@ -397,29 +397,7 @@ bool PlyRecordingReader::read_point(Point& p) {
 }
 
 bool PlyRecordingReader::next(PointChunk& chunk) {
-  if (pending_) {
-    const InputError e = *pending_;
-    pending_.reset();
-    throw e;
-  }
-  chunk.points.clear();
-  if (done_) return false;
-  Point p;
-  while (chunk.points.size() < chunk_points_) {
-    try {
-      if (!read_point(p)) {
-        done_ = true;
-        break;
-      }
-    } catch (const InputError& e) {
-      done_ = true;
-      if (chunk.points.empty()) throw;
-      pending_ = e;  // deliver the complete points first, report on the next call
-      break;
-    }
-    chunk.points.push_back(p);
-  }
-  return !chunk.points.empty();
+  return batcher_.next(chunk, chunk_points_, [&](Point& p) { return read_point(p); });
 }
 
 }  // namespace mavtrack

@@ -16,6 +16,7 @@
 #include "mavtrack/core/point.hpp"
 #include "mavtrack/core/pose.hpp"
 #include "mavtrack/core/sensor_spec.hpp"
+#include "mavtrack/io/point_batcher.hpp"
 
 namespace mavtrack {
 
@@ -107,8 +108,7 @@ class PlyRecordingReader : public PointSource {
   std::uint64_t line_no_ = 0;  // ascii only
   double point_interval_s_ = 0;
   bool has_time_ = false;
-  std::optional<InputError> pending_;  // error found after a partial chunk was delivered
-  bool done_ = false;
+  PointBatcher batcher_;
 };
 
 }  // namespace mavtrack
