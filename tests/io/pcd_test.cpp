@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -20,7 +21,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path temp_file(const std::string& name) { return fs::temp_directory_path() / ("mavtrack_pcd_" + name); }
+// Per process: ctest runs the parameterised round trips in parallel processes.
+fs::path temp_file(const std::string& name) {
+  return fs::temp_directory_path() / ("mavtrack_pcd_" + std::to_string(::getpid()) + "_" + name);
+}
 
 void write_bytes(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
 
