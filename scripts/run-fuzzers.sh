@@ -5,6 +5,8 @@
 # Exits non-zero on any finding: a crash, sanitizer report, leak, uncaught exception other than
 # InputError, an input taking longer than 10 s, or more than 2 GB of memory.
 #   scripts/run-fuzzers.sh [SECONDS] [TARGET...]      (targets: e.g. pcd lvx; default: all)
+# MAVTRACK_FUZZ_SEED (default 1) fixes libFuzzer's random seed so a short run explores the same
+# inputs on every machine; 0 draws a fresh seed (the long runs of docs/RELIABILITY.md).
 # MAVTRACK_FUZZ_ROS=1 adds the ROS bag target (a ROS build; off by default: rosbag_storage itself
 # has an open heap overflow on damaged bags, docs/RELIABILITY.md). Findings are written to
 # build-fuzz/findings/<target>/, logs to build-fuzz/logs/.
@@ -47,7 +49,7 @@ for t in "${targets[@]}"; do
   extra=()
   [[ "$t" == bag ]] && extra=(-malloc_limit_mb=4200)
   rc=0
-  "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "${extra[@]}" \
+  "$bin" -seed="${MAVTRACK_FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "${extra[@]}" \
     -artifact_prefix="$build/findings/$t/" "$build/corpus/$t" "fuzz/corpus/$t" > "$log" 2>&1 || rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)

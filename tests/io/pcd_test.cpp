@@ -243,6 +243,17 @@ TEST(Pcd, TimeFieldUnitsAndOrigins) {
   read_file(path, &err);
   EXPECT_THAT(err, HasSubstr("float32"));
   EXPECT_THAT(err, HasSubstr(path.string()));
+  // A relative time that overflows the 64-bit clock once the base is added: an error after the
+  // points before it, never a wrapped time stamp.
+  err.clear();
+  write_bytes(path,
+              header("x y z t", "4 4 4 8", "F F F U", 2, "ascii", "# mavtrack time_base_ns 1700000000000000000\n") +
+                  "1 2 3 0\n1 2 3 8589934592000000000\n");
+  const std::vector<Point> kept = read_file(path, &err);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].t, 1'700'000'000'000'000'000);
+  EXPECT_THAT(err, HasSubstr("point 1: time 8589934592000000000 plus time_base_ns 1700000000000000000 does not fit"));
+  EXPECT_THAT(err, HasSubstr(path.string()));
   fs::remove(path);
 }
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -14,6 +15,14 @@ using TimeNs = std::int64_t;
 
 constexpr double ns_to_s(TimeNs t) { return static_cast<double>(t) * 1e-9; }
 constexpr TimeNs s_to_ns(double s) { return static_cast<TimeNs>(s * 1e9 + (s >= 0 ? 0.5 : -0.5)); }
+
+/// a + b, or nothing when the sum does not fit: readers add file-supplied offsets to file-supplied
+/// bases, and a corrupt pair must become an error, not signed overflow.
+constexpr std::optional<TimeNs> add_ns(TimeNs a, TimeNs b) {
+  TimeNs sum = 0;
+  if (__builtin_add_overflow(a, b, &sum)) return std::nullopt;
+  return sum;
+}
 
 /// One lidar return as a Livox driver delivers it.
 struct Point {

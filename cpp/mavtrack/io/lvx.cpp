@@ -255,6 +255,10 @@ bool LvxReader::read_package() {
     }
     const std::optional<DataType> dt = data_type(v, type);
     if (!dt) throw InputError(fmt::format("{}: byte offset {}: package has unknown data type {}", file, at, type));
+    // A real stamp (ns since 1970 or since power-on) is far below 2^62; beyond it is corruption.
+    if (stamp >= (std::uint64_t{1} << 62))
+      throw InputError(
+          fmt::format("{}: byte offset {}: package time stamp {} ns is not a valid time", file, at, stamp));
     if (v == 1) length = dt->points * dt->size;
     if (length % dt->size != 0)
       throw InputError(

@@ -436,7 +436,9 @@ bool PcdReader::read_point(Point& p) {
   const SensorModel model = info_.sensor.value_or(timing_);
   p.line = role_[kLine] >= 0 ? to_u8(v[kLine].d) : role_[kTime] < 0 ? synthetic_line(index_, model) : 0;
   if (role_[kTime] < 0) {
-    p.t = info_.time_base_ns + synthetic_point_time(index_, model);
+    const auto t = add_ns(info_.time_base_ns, synthetic_point_time(index_, model));
+    if (!t) throw InputError(fmt::format("{}: time_base_ns {} is not a usable time base", file, info_.time_base_ns));
+    p.t = *t;
   } else {
     const Field& f = fields_[static_cast<std::size_t>(role_[kTime])];
     const Value& tv = v[kTime];
@@ -461,7 +463,11 @@ bool PcdReader::read_point(Point& p) {
       t = std::llround(tv.d * 1e9);
     else
       throw InputError(fmt::format("{}: point {}: time {} s is not a usable time stamp", file, index_, tv.d));
-    p.t = time_absolute_ ? t : info_.time_base_ns + t;
+    const auto abs_t = time_absolute_ ? std::optional<TimeNs>(t) : add_ns(info_.time_base_ns, t);
+    if (!abs_t)
+      throw InputError(fmt::format("{}: point {}: time {} plus time_base_ns {} does not fit a 64-bit ns time stamp",
+                                   file, index_, t, info_.time_base_ns));
+    p.t = *abs_t;
   }
   ++index_;
   return true;

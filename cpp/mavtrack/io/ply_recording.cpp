@@ -391,7 +391,11 @@ bool PlyRecordingReader::read_point(Point& p) {
   const double secs = has_time_ ? values[static_cast<int>(R::time)] : static_cast<double>(index_) * point_interval_s_;
   if (!std::isfinite(secs) || std::abs(secs) > 9e9)
     throw InputError(fmt::format("{}: point {}: time {} s is not a usable time stamp", file, index_, secs));
-  p.t = info_.time_base_ns + std::llround(secs * 1e9);
+  const auto t = add_ns(info_.time_base_ns, std::llround(secs * 1e9));
+  if (!t)
+    throw InputError(fmt::format("{}: point {}: time {} s plus time_base_ns {} does not fit a 64-bit ns time stamp",
+                                 file, index_, secs, info_.time_base_ns));
+  p.t = *t;
   ++index_;
   return true;
 }

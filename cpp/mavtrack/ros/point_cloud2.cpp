@@ -226,7 +226,20 @@ void decode_cloud(const PointCloud2Msg& msg, std::vector<Point>& out, const std:
       out.push_back(p);
     }
   if (min_t && *min_t < msg.stamp / 2)
-    for (std::size_t i = first; i < out.size(); ++i) out[i].t += msg.stamp;
+    for (std::size_t i = first; i < out.size(); ++i) {
+      const auto t = add_ns(out[i].t, msg.stamp);
+      if (!t) {
+        // Keep the points before the impossible one, as for any other corrupt point.
+        if (!error)
+          error.emplace(
+              fmt::format("{}: PointCloud2 point {} of {}: relative time {} ns plus the header stamp {} ns "
+                          "does not fit a 64-bit ns time stamp",
+                          context, i - first, total, out[i].t, msg.stamp));
+        out.resize(i);
+        break;
+      }
+      out[i].t = *t;
+    }
   if (error) throw *error;
 }
 
