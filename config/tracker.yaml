@@ -84,3 +84,15 @@ background:                      # static-scene model: walls, columns and floor 
   forget_s: 5.0                  # a surface unseen this long gives way to a nearer one
   min_static_s: 1.0              # a surface is background once seen over this long
   range_tolerance: 0.08          # m, plus 3 sigma of point noise
+  mixed_depth: 0.45              # m: pulse length; returns this close in front of a surface may be mixed with it
+
+acquisition:                     # automatic start (--init auto): a moving object of the MAV's size
+  window_s: 0.1                  # clustering window
+  max_range: 40.0                # m from the sensor searched
+  min_points: 3                  # fewest returns of a candidate in one window
+  size_tolerance: 0.05           # m beyond the MAV's half diagonal (plus 3 sigma noise), blur removed
+  max_count_ratio: 5.0           # more returns than this x the density model's count: a larger object
+  confirm_detections: 6          # detections needed (the newest 16 are kept) ...
+  min_travel: 0.25               # m ... spanning at least this ...
+  max_residual: 0.08             # m ... on a constant-velocity path within this RMS (+ a quarter diagonal)
+  max_gap_s: 0.4                 # a candidate unseen this long is dropped

@@ -11,7 +11,7 @@ namespace mavtrack::cli {
 
 void add_eval(CLI::App& app) {
   struct Args {
-    std::string scenario, config, mode = "adaptive", json, out, sensor;
+    std::string scenario, config, mode = "adaptive", json, out, sensor, init = "truth";
     bool no_fov_control = false;
   };
   auto args = std::make_shared<Args>();
@@ -23,6 +23,8 @@ void add_eval(CLI::App& app) {
   cmd->add_option("--out", args->out, "Also write trajectory.tum, estimates.csv, ground_truth.tum and plots here");
   cmd->add_option("--sensor", args->sensor,
                   "Replace the scenario's sensor model (horizon, avia, mid40, mid70, mid360, tele15)");
+  cmd->add_option("--init", args->init, "truth (the true start state) | auto (search for the MAV)")
+      ->check(CLI::IsMember({"truth", "auto"}));
   cmd->add_flag("--no-fov-control", args->no_fov_control, "Do not turn the robot to keep the MAV in view");
   cmd->callback([args] {
     const TrackerConfig cfg = make_config(args->config, args->mode);
@@ -35,12 +37,14 @@ void add_eval(CLI::App& app) {
     Progress progress("eval", scenario.duration);
     EvalOptions opt;
     opt.keep_in_fov = !args->no_fov_control;
+    opt.auto_init = args->init == "auto";
     opt.progress = [&](TimeNs t) { progress.update(ns_to_s(t)); };
     const EvalResult r = evaluate(scenario, cfg, opt);
     progress.done();
     nlohmann::json j = metrics_json(r.metrics, r.stats, r.validated_fraction);
     j["scenario"] = args->scenario;
     j["mode"] = args->mode;
+    j["init"] = args->init;
     write_json(j, args->json);
     if (!args->out.empty()) write_run_outputs(r, scenario, args->out);
     fmt::print("{} ({})\n", args->scenario, args->mode);

@@ -52,7 +52,10 @@ void add_track(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("track", "Track the MAV in a recording");
   cmd->add_option("input", args->input, "Recording: PLY, PCD, LVX/LVX2 or KITTI .bin (docs/FORMATS.md)")->required();
-  cmd->add_option("--init", args->init, "Initial MAV position X,Y,Z (m, world frame)")->required();
+  cmd->add_option("--init", args->init,
+                  "Initial MAV position X,Y,Z (m, world frame), or auto: search for a moving object of the MAV's "
+                  "size")
+      ->required();
   cmd->add_option("--config", args->config, "Tracker configuration (YAML, defaults: config/tracker.yaml)");
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ");
   cmd->add_option("--out", args->out, "Output directory")->required();
@@ -62,7 +65,8 @@ void add_track(CLI::App& app) {
 #endif
   cmd->callback([args] {
     TrackerConfig cfg = make_config(args->config, args->mode);
-    const Eigen::Vector3d init = parse_vector3(args->init, "--init");
+    const bool auto_init = args->init == "auto";
+    const Eigen::Vector3d init = auto_init ? Eigen::Vector3d::Zero() : parse_vector3(args->init, "--init");
     RecordingOptions ropt;
     ropt.sensor = cfg.sensor;  // gives frames without per-point times the configured model's timing
 #ifdef MAVTRACK_HAVE_ROS
@@ -112,7 +116,10 @@ void add_track(CLI::App& app) {
     auto before = [&](const PointChunk& chunk) {
       if (!initialized) {
         t0 = chunk.begin();
-        tracker.initialize(chunk.begin(), init);
+        if (auto_init)
+          tracker.start_search(chunk.begin());
+        else
+          tracker.initialize(chunk.begin(), init);
         initialized = true;
       }
     };
@@ -138,6 +145,11 @@ void add_track(CLI::App& app) {
                               {"sensor_time_s", ns_to_s(stats.last_t - stats.first_t)},
                               {"estimates", estimates},
                               {"lost_estimates", lost},
+                              {"init", auto_init ? "auto" : "given"},
+                              // Sensor time from the first point to the automatic start's lock (-1: none).
+                              {"first_lock_s", !auto_init            ? 0.0
+                                               : tracker.lock_time() ? ns_to_s(*tracker.lock_time() - t0)
+                                                                     : -1.0},
                               {"interrupted", g_interrupted.load()},
                               {"error", source.error() ? source.error()->what() : ""}};
     write_json(summary, dir / "summary.json");

@@ -66,6 +66,16 @@ TEST(TrackerConfigYaml, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(f.background.forget_s, d.background.forget_s);
   EXPECT_EQ(f.background.min_static_s, d.background.min_static_s);
   EXPECT_EQ(f.background.range_tolerance, d.background.range_tolerance);
+  EXPECT_EQ(f.background.mixed_depth, d.background.mixed_depth);
+  EXPECT_EQ(f.acquisition.window_s, d.acquisition.window_s);
+  EXPECT_EQ(f.acquisition.max_range, d.acquisition.max_range);
+  EXPECT_EQ(f.acquisition.min_points, d.acquisition.min_points);
+  EXPECT_EQ(f.acquisition.size_tolerance, d.acquisition.size_tolerance);
+  EXPECT_EQ(f.acquisition.max_count_ratio, d.acquisition.max_count_ratio);
+  EXPECT_EQ(f.acquisition.confirm_detections, d.acquisition.confirm_detections);
+  EXPECT_EQ(f.acquisition.min_travel, d.acquisition.min_travel);
+  EXPECT_EQ(f.acquisition.max_residual, d.acquisition.max_residual);
+  EXPECT_EQ(f.acquisition.max_gap_s, d.acquisition.max_gap_s);
   EXPECT_EQ(f.validator.voxel_size, d.validator.voxel_size);
   EXPECT_EQ(f.validator.corridor_margin, d.validator.corridor_margin);
   EXPECT_EQ(f.validator.iou_threshold, d.validator.iou_threshold);

@@ -79,7 +79,10 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
   Simulator sim(scenario);
   Tracker tracker(config_for_scenario(scenario, config));
   const Trajectory& truth = scenario.target.trajectory;
-  tracker.initialize(0, truth.position(truth.start()), truth.velocity(truth.start()));
+  if (options.auto_init)
+    tracker.start_search(0);
+  else
+    tracker.initialize(0, truth.position(truth.start()), truth.velocity(truth.start()));
 
   TrackSink sink;
   sink.estimate = [&](const Estimate& e) { result.estimates.push_back(e); };

@@ -46,6 +46,8 @@ struct EvalResult {
 
 struct EvalOptions {
   bool keep_in_fov = true;  ///< apply the tracker's yaw-rate command to the simulated robot
+  /// Start without the true start state (Tracker::start_search) instead of with it.
+  bool auto_init = false;
   MetricsOptions metrics;
   std::function<void(TimeNs)> progress;
 };
@@ -55,7 +57,8 @@ struct EvalOptions {
 TrackerConfig config_for_scenario(const Scenario& scenario, TrackerConfig base);
 
 /// Simulates `scenario`, tracks it (initialised with the true start position and velocity, as the
-/// paper assumes) and scores the track against the ground truth.
+/// paper assumes, or searching for the MAV with auto_init) and scores the track against the
+/// ground truth.
 EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const EvalOptions& options = {});
 
 /// Converts estimates to the samples the metrics score.

@@ -60,7 +60,7 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
   if (root.IsNull()) return c;
   r.map(root, "",
         {"target", "sensor", "mode", "fixed_hz", "streams", "extraction", "fusion", "track", "validator", "fov",
-         "background"},
+         "background", "acquisition"},
         [&](const std::string& key, const YAML::Node& n, const std::string& path) {
           if (key == "target") {
             r.map(n, path, {"size", "reflectivity", "fill"},
@@ -176,7 +176,7 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
           } else if (key == "background") {
             r.map(n, path,
                   {"enabled", "cell_deg", "min_el_deg", "max_el_deg", "learn_margin", "exclusion", "forget_s",
-                   "min_static_s", "range_tolerance"},
+                   "min_static_s", "range_tolerance", "mixed_depth"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
                     auto& b = c.background;
                     if (k == "enabled") b.enabled = r.boolean(v, p);
@@ -188,6 +188,23 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                     if (k == "forget_s") b.forget_s = r.positive(v, p);
                     if (k == "min_static_s") b.min_static_s = r.non_negative(v, p);
                     if (k == "range_tolerance") b.range_tolerance = r.non_negative(v, p);
+                    if (k == "mixed_depth") b.mixed_depth = r.non_negative(v, p);
+                  });
+          } else if (key == "acquisition") {
+            r.map(n, path,
+                  {"window_s", "max_range", "min_points", "size_tolerance", "max_count_ratio", "confirm_detections",
+                   "min_travel", "max_residual", "max_gap_s"},
+                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                    auto& a = c.acquisition;
+                    if (k == "window_s") a.window_s = r.positive(v, p);
+                    if (k == "max_range") a.max_range = r.positive(v, p);
+                    if (k == "min_points") a.min_points = r.count(v, p);
+                    if (k == "size_tolerance") a.size_tolerance = r.non_negative(v, p);
+                    if (k == "max_count_ratio") a.max_count_ratio = r.positive(v, p);
+                    if (k == "confirm_detections") a.confirm_detections = r.count(v, p);
+                    if (k == "min_travel") a.min_travel = r.non_negative(v, p);
+                    if (k == "max_residual") a.max_residual = r.positive(v, p);
+                    if (k == "max_gap_s") a.max_gap_s = r.positive(v, p);
                   });
           }
         });

@@ -84,4 +84,14 @@ bool BackgroundModel::is_background(const Eigen::Vector3f& rel, float noise) con
   return false;
 }
 
+bool BackgroundModel::is_near_surface(const Eigen::Vector3f& rel) const {
+  std::size_t i = 0;
+  float range = 0;
+  if (!locate(rel, i, range)) return false;
+  const auto depth = static_cast<float>(config_.mixed_depth);
+  for (const Surface& s : cells_[i].s)
+    if (s.range > 0 && s.seen - s.first >= min_static_ && s.range > range && s.range - range < depth) return true;
+  return false;
+}
+
 }  // namespace mavtrack

@@ -23,6 +23,9 @@ struct BackgroundConfig {
   /// cell leaves it within a fraction of a second, a wall stays.
   double min_static_s = 1.0;
   double range_tolerance = 0.08;  ///< returns this close to the surface are background (m), plus noise
+  /// Pulse length of the sensor (m; Livox: ~0.45): echoes nearer each other than this merge, so a
+  /// return this close in front of a learned surface may be a mix of the MAV and the surface.
+  double mixed_depth = 0.45;
 };
 
 class BackgroundModel {
@@ -34,6 +37,8 @@ class BackgroundModel {
   /// True when `rel` lies at the learned surface of its direction, within range_tolerance +
   /// `noise` (m).
   bool is_background(const Eigen::Vector3f& rel, float noise) const;
+  /// True when `rel` lies in front of a learned surface by less than mixed_depth.
+  bool is_near_surface(const Eigen::Vector3f& rel) const;
   void clear();
 
  private:

@@ -62,7 +62,7 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     const Eigen::Vector3d q = wp.p.cast<double>() - in.p_pred - in.v * dt;
     const double q2 = q.squaredNorm();
     if (q2 <= r2 && !wp.background)
-      gated_.push_back({q, wp.t});
+      gated_.push_back({q, wp.t, false, wp.mixed});
     else if (q2 <= reach2)
       shell_.push_back({q, wp.t, wp.background});
   }
@@ -100,7 +100,7 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
       ++r.oversized;
       continue;
     }
-    finalize(c, rc2, in.p_pred, in.v, in.t_ref, config_->motion_compensation, in.sensor_origin);
+    finalize(c, rc2, in.p_pred, in.v, in.t_ref, config_->motion_compensation, in.sensor_origin, in.point_sigma);
     return r;
   }
   return r;
@@ -148,7 +148,7 @@ int Extractor::mean_shift(Eigen::Vector3d& c, double rc2) const {
 }
 
 void Extractor::finalize(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base, const Eigen::Vector3d& v,
-                         TimeNs t_ref, bool compensated, const Eigen::Vector3d& sensor_origin) {
+                         TimeNs t_ref, bool compensated, const Eigen::Vector3d& sensor_origin, double point_sigma) {
   Extraction& r = result_;
   // Final cluster statistics around the converged centre.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -160,6 +160,7 @@ void Extractor::finalize(const Eigen::Vector3d& c, double rc2, const Eigen::Vect
     if ((g.p - c).squaredNorm() <= rc2) {
       mean += g.p;
       second += g.p * g.p.transpose();
+      r.mixed += g.mixed;
       t_sum += static_cast<double>(g.t - t0);
       ++n;
     }
@@ -176,6 +177,28 @@ void Extractor::finalize(const Eigen::Vector3d& c, double rc2, const Eigen::Vect
   // the tracker needs the covered extent across the line of sight to know how far off the
   // centroid of the covered part may be.
   const Eigen::Vector3d los = (r.centroid - sensor_origin).normalized();
+  // Depth from the near side only: a beam partly on the MAV and partly on a surface behind it
+  // returns a mixed point between the two, never in front, and those points would pull the
+  // centroid towards a wall (the paper's failure case). Points deeper than the nearest one by
+  // more than the MAV's own depth extent plus noise are not the MAV's surface.
+  {
+    const Eigen::Vector3d& sz = config_->target_size;
+    const double sin_e = std::abs(los.z()), cos_e = std::sqrt(std::max(0.0, 1.0 - sin_e * sin_e));
+    const double depth_window = std::hypot(sz.x(), sz.y()) * cos_e + sz.z() * sin_e + 3.0 * point_sigma;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Gated& g : gated_)
+      if ((g.p - c).squaredNorm() <= rc2) nearest = std::min(nearest, g.p.dot(los));
+    double near_sum = 0;
+    int near_n = 0;
+    for (const Gated& g : gated_)
+      if ((g.p - c).squaredNorm() <= rc2 && g.p.dot(los) <= nearest + depth_window) {
+        near_sum += g.p.dot(los);
+        ++near_n;
+      }
+    const double shift = near_sum / near_n - mean.dot(los);
+    mean += shift * los;
+    r.centroid += shift * los;
+  }
   Eigen::Vector3d h = Eigen::Vector3d::UnitZ().cross(los);
   h = h.norm() > 1e-6 ? Eigen::Vector3d(h.normalized()) : Eigen::Vector3d::UnitY();
   const Eigen::Vector3d u = los.cross(h);
@@ -214,7 +237,7 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
   shell_.clear();
   for (const WorldPoint& wp : points) {
     const Eigen::Vector3d q = wp.p.cast<double>() - in.center;
-    if (q.squaredNorm() <= r2) (wp.background ? shell_ : gated_).push_back({q, wp.t, wp.background});
+    if (q.squaredNorm() <= r2) (wp.background ? shell_ : gated_).push_back({q, wp.t, wp.background, wp.mixed});
   }
   r.gated = static_cast<int>(gated_.size());
   if (gated_.empty()) return r;
@@ -259,7 +282,7 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
   }
   r.candidates = candidates;
   if (candidates == 0) return r;
-  finalize(best_c, rc2, in.center, Eigen::Vector3d::Zero(), 0, false, in.sensor_origin);
+  finalize(best_c, rc2, in.center, Eigen::Vector3d::Zero(), 0, false, in.sensor_origin, in.point_sigma);
   return r;
 }
 

@@ -39,6 +39,7 @@ struct Extraction {
   Eigen::Matrix3d los_basis = Eigen::Matrix3d::Identity();
   /// Extent of the cluster's points along each column of los_basis (max - min, m).
   Eigen::Vector3d extent = Eigen::Vector3d::Zero();
+  int mixed = 0;       ///< cluster points that may be mixed returns with a surface behind (WorldPoint::mixed)
   int candidates = 0;  ///< MAV-sized clusters considered (reacquisition only)
   int oversized = 0;   ///< clusters passed over because they continue beyond the MAV's size
 };
@@ -89,6 +90,7 @@ class Extractor {
     Eigen::Vector3d p;  // motion-compensated (when enabled) relative to the prediction's path
     TimeNs t;
     bool background = false;
+    bool mixed = false;
   };
   // Points of the size test's shell around a cluster at `c`: every foreground point, and the
   // background points within depth_tol of the cluster's depth along `los` (a leftover return of
@@ -102,7 +104,7 @@ class Extractor {
   std::size_t take_nearest_unassigned();
   // Fills result_ from the gated points within sqrt(rc2) of c (relative to `origin_rel`).
   void finalize(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base, const Eigen::Vector3d& v,
-                TimeNs t_ref, bool compensated, const Eigen::Vector3d& sensor_origin);
+                TimeNs t_ref, bool compensated, const Eigen::Vector3d& sensor_origin, double point_sigma);
 
   const TrackerConfig* config_;
   // Mean-shift window: the target's full diagonal. The window sits on the centroid of the visible

@@ -38,7 +38,9 @@ Tracker::Tracker(TrackerConfig config)
       kf_(config_.accel_psd, config_.fixed_lag_s),
       validator_(config_.validator, density_),
       fov_(config_.fov, *spec_, config_.sensor_pose),
-      background_(config_.background) {
+      background_(config_.background),
+      acquirer_(config_.acquisition, config_.target_size, config_.max_speed, config_.max_accel, *spec_,
+                config_.range_noise) {
   buffer_.reserve(1 << 16);
   mount_R_ = config_.sensor_pose.to_world(0.0).linear();
   cached_R_ = mount_R_;
@@ -51,6 +53,31 @@ std::optional<double> Tracker::ground_height() const {
 }
 
 void Tracker::initialize(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::Vector3d& v) {
+  background_.clear();
+  acquiring_ = false;
+  lock_t_.reset();
+  start_track(t, p_world, v);
+}
+
+void Tracker::start_search(TimeNs t) {
+  background_.clear();
+  acquirer_.clear();
+  ground_.clear();
+  buffer_.clear();
+  begin_ = 0;
+  history_.clear();
+  streams_.clear();
+  fov_.reset();
+  acquiring_ = true;
+  lock_t_.reset();
+  status_ = TrackStatus::lost;
+  yaw_rate_ = 0;
+  acq_start_ = t;
+  acq_next_ = t + std::max<TimeNs>(s_to_ns(config_.acquisition.window_s), 1);
+  last_point_t_ = t;
+}
+
+void Tracker::start_track(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::Vector3d& v) {
   kf_.initialize(t, p_world, v, config_.initial_pos_sigma, config_.initial_vel_sigma);
   status_ = TrackStatus::tracking;
   stale_ = false;
@@ -62,7 +89,6 @@ void Tracker::initialize(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::
   begin_ = 0;
   history_.clear();
   ground_.clear();
-  background_.clear();
   fov_.reset();
   last_point_t_ = t;
   streams_.clear();
@@ -168,6 +194,10 @@ Eigen::Matrix3d Tracker::measurement_covariance(const Extraction& ex, double dis
     // term already holds; only coverage missing beyond it is the pattern's.
     if (k > 0) var[k] += std::pow(std::max(W[k] * (n - 1) / (n + 1) - ex.extent[k], 0.0), 2) / 12.0;
   }
+  // Returns just in front of a learned surface may be mixed with it: their depth lies anywhere up
+  // to the pulse length behind the MAV, a bias shared by all of them (not reduced by n).
+  const double mixed = static_cast<double>(ex.mixed) / n;
+  var[0] += mixed * config_.background.mixed_depth * config_.background.mixed_depth / 12.0;
   return ex.los_basis * var.asDiagonal() * ex.los_basis.transpose() +
          config_.measurement_floor * config_.measurement_floor * Eigen::Matrix3d::Identity();
 }
@@ -221,6 +251,7 @@ void Tracker::plan_next(Stream& s) {
 }
 
 TimeNs Tracker::next_event() const {
+  if (acquiring_) return acq_next_;
   TimeNs t = lf_next_;
   for (const Stream& s : streams_) t = std::min(t, s.t_end);
   return t;
@@ -237,7 +268,10 @@ void Tracker::process(std::span<const Point> chunk) {
     const auto first = chunk.begin() + static_cast<std::ptrdiff_t>(i);
     const auto last = std::partition_point(first, chunk.end(), [&](const Point& p) { return p.t < stop; });
     const auto j = std::max<std::size_t>(static_cast<std::size_t>(last - chunk.begin()), i + 1);
-    insert_slice(chunk.subspan(i, j - i));
+    if (acquiring_)
+      insert_search_slice(chunk.subspan(i, j - i));
+    else
+      insert_slice(chunk.subspan(i, j - i));
     i = j;
   }
 }
@@ -250,6 +284,10 @@ void Tracker::finish() {
 void Tracker::run_events_until(TimeNs t) {
   while (next_event() <= t) {
     const TimeNs e = next_event();
+    if (acquiring_) {
+      run_acquisition(e);
+      continue;
+    }
     bool ran = false;
     for (Stream& s : streams_)
       if (s.t_end == e) {
@@ -261,17 +299,82 @@ void Tracker::run_events_until(TimeNs t) {
   }
 }
 
+const Eigen::Matrix3d& Tracker::rotation_at(TimeNs t) {
+  const double yaw = robot_yaw(t);
+  if (yaw != cached_yaw_) {
+    // Robot yaw turns about the world z axis through the sensor: R = Rz(robot_yaw) R_mount.
+    cached_R_ = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * mount_R_;
+    cached_yaw_ = yaw;
+  }
+  return cached_R_;
+}
+
+void Tracker::insert_search_slice(std::span<const Point> pts) {
+  const TimeNs t0 = pts.front().t, t1 = pts.back().t;
+  const bool turning = std::abs(robot_yaw(t1) - robot_yaw(t0)) > 1e-6;
+  const Eigen::Matrix3f Rm = rotation_at(t0 + (t1 - t0) / 2).cast<float>();
+  const Eigen::Vector3f of = config_.sensor_pose.position.cast<float>();
+  const float blind2 = static_cast<float>(spec_->min_range * spec_->min_range);
+  const float range2 = static_cast<float>(config_.acquisition.max_range * config_.acquisition.max_range);
+  // Nothing is foreground before the static scene has been seen for min_static_s: only learn.
+  const bool collect = t1 >= acq_start_ + s_to_ns(config_.background.min_static_s);
+  const double sr = config_.range_noise.value_or(spec_->range_noise), sa = deg_to_rad(spec_->angular_noise_deg);
+  const double drop_z = config_.sensor_pose.position.z() - config_.ground_z.value_or(0.0);
+  any_point_ = true;
+  for (const Point& pt : pts) {
+    if (pt.t < last_point_t_) continue;
+    last_point_t_ = pt.t;
+    if (!pt.xyz.allFinite() || pt.is_no_return() || pt.xyz.squaredNorm() < blind2) continue;
+    Eigen::Vector3f pw = Rm * pt.xyz + of;
+    if (turning)
+      pw = (Eigen::AngleAxisd(robot_yaw(pt.t), Eigen::Vector3d::UnitZ()).toRotationMatrix() * mount_R_ *
+            pt.xyz.cast<double>())
+               .cast<float>() +
+           of;
+    const Eigen::Vector3f rel = pw - of;
+    if (config_.background.enabled) background_.learn(rel, pt.t);
+    const float range2_pt = rel.squaredNorm();
+    if (!collect || range2_pt > range2) continue;
+    const double range = std::sqrt(static_cast<double>(range2_pt));
+    if (config_.ground_z) {
+      const double sin_e = std::clamp(drop_z / std::max(range, 1e-3), 0.0, 1.0), cos_e = std::sqrt(1.0 - sin_e * sin_e);
+      const double margin = std::max(config_.ground_margin_sigma * std::hypot(sr * sin_e, range * sa * cos_e), 0.01);
+      if (pw.z() < *config_.ground_z + margin) continue;
+    }
+    if (config_.background.enabled &&
+        background_.is_background(rel, static_cast<float>(3.0 * std::hypot(sr, range * sa))))
+      continue;
+    buffer_.push_back({pw, pt.t, false});
+  }
+}
+
+void Tracker::run_acquisition(TimeNs t_end) {
+  const TimeNs window_ns = std::max<TimeNs>(s_to_ns(config_.acquisition.window_s), 1);
+  acq_next_ = t_end + window_ns;
+  const std::span<const WorldPoint> pts = window(t_end - window_ns, t_end);
+  const std::optional<AcquisitionLock> lock = acquirer_.step(pts, t_end, config_.sensor_pose.position, density_);
+  if (lock) {
+    acquiring_ = false;
+    lock_t_ = t_end;
+    start_track(lock->t, lock->p, lock->v);
+    return;
+  }
+  // Only the current window is ever searched.
+  const auto b = buffer_.begin() + static_cast<std::ptrdiff_t>(begin_);
+  begin_ = static_cast<std::size_t>(
+      std::partition_point(b, buffer_.end(), [&](const WorldPoint& p) { return p.t < t_end; }) - buffer_.begin());
+  if (begin_ > kCompactAfter && begin_ > buffer_.size() / 2) {
+    buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(begin_));
+    begin_ = 0;
+  }
+}
+
 void Tracker::insert_slice(std::span<const Point> pts) {
   const TimeNs t0 = pts.front().t, t1 = pts.back().t;
   const TimeNs tm = t0 + (t1 - t0) / 2;
-  const double yaw0 = robot_yaw(t0), yaw1 = robot_yaw(t1), yaw_m = robot_yaw(tm);
+  const double yaw0 = robot_yaw(t0), yaw1 = robot_yaw(t1);
   const bool turning = std::abs(yaw1 - yaw0) > 1e-6;
-  if (yaw_m != cached_yaw_) {
-    // Robot yaw turns about the world z axis through the sensor: R = Rz(robot_yaw) R_mount.
-    cached_R_ = Eigen::AngleAxisd(yaw_m, Eigen::Vector3d::UnitZ()).toRotationMatrix() * mount_R_;
-    cached_yaw_ = yaw_m;
-  }
-  const Eigen::Matrix3d& Rw = cached_R_;
+  const Eigen::Matrix3d& Rw = rotation_at(tm);
   const Eigen::Vector3d origin = config_.sensor_pose.position;
   const Eigen::Vector3d cw = ref_p_ + ref_v_ * ns_to_s(tm - ref_t_);
   // The region-of-interest test runs in the sensor frame: one subtraction and a squared norm
@@ -325,7 +428,7 @@ void Tracker::insert_slice(std::span<const Point> pts) {
     // The data sheet's blind zone: nothing nearer is a measurement of the MAV (or of anything).
     if (pt.xyz.squaredNorm() < blind2) continue;
     Eigen::Vector3f pw;
-    bool is_background = false;
+    bool is_background = false, is_mixed = false;
     if (turning) {
       const Eigen::Matrix3d R =
           Eigen::AngleAxisd(robot_yaw(pt.t), Eigen::Vector3d::UnitZ()).toRotationMatrix() * mount_R_;
@@ -338,6 +441,7 @@ void Tracker::insert_slice(std::span<const Point> pts) {
       if ((pw - cwf).squaredNorm() > excl2) background_.learn(rel, pt.t);
       if (!(q2 < r2)) continue;
       is_background = background_.is_background(rel, bg_noise);
+      is_mixed = !is_background && background_.is_near_surface(rel);
     } else if (!(q2 < r2)) {
       continue;
     }
@@ -350,7 +454,7 @@ void Tracker::insert_slice(std::span<const Point> pts) {
       const double margin = std::max(config_.ground_margin_sigma * std::hypot(sr * sin_e, range * sa * cos_e), 0.01);
       if (pw.z() < *ground + margin) continue;
     }
-    buffer_.push_back({pw, pt.t, is_background});
+    buffer_.push_back({pw, pt.t, is_background, is_mixed});
   }
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mavtrack/core/point.hpp"
+#include "mavtrack/tracker/acquisition.hpp"
 #include "mavtrack/tracker/density_model.hpp"
 #include "mavtrack/tracker/extraction.hpp"
 #include "mavtrack/tracker/fov_controller.hpp"
@@ -38,7 +39,14 @@ class Tracker {
 
   /// Starts the track at time t with a known position (and velocity).
   void initialize(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::Vector3d& v = Eigen::Vector3d::Zero());
-  bool initialized() const { return kf_.initialized(); }
+  /// Starts without a known position: searches the whole field of view for the MAV (after the
+  /// static scene has been learned for background.min_static_s) and starts the track on it.
+  void start_search(TimeNs t);
+  bool initialized() const { return kf_.initialized() || acquiring_; }
+  /// Searching for the MAV after start_search(), no track yet.
+  bool acquiring() const { return acquiring_; }
+  /// Time at which start_search() found the MAV.
+  std::optional<TimeNs> lock_time() const { return lock_t_; }
   /// Robot yaw (rad) about the sensor's vertical axis at time t; interpolated per point.
   void add_odometry(TimeNs t, double robot_yaw);
   /// Feeds one time-ordered chunk (any size). No-returns and non-finite points are skipped.
@@ -74,6 +82,13 @@ class Tracker {
   double robot_yaw(TimeNs t) const;
   void refresh_reference(TimeNs t);
   void insert_slice(std::span<const Point> pts);
+  // While acquiring: every return within the search range is learned and kept when foreground.
+  void insert_search_slice(std::span<const Point> pts);
+  void run_acquisition(TimeNs t_end);
+  // Clears everything but the learned background, then starts the track at (p, v).
+  void start_track(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::Vector3d& v);
+  // Sensor-to-world rotation at the robot's yaw at t (cached).
+  const Eigen::Matrix3d& rotation_at(TimeNs t);
   void run_frame(Stream& s);
   void run_validation(TimeNs t_end);
   void plan_next(Stream& s);
@@ -100,6 +115,10 @@ class Tracker {
   FovController fov_;
   BackgroundModel background_;
   unsigned background_counter_ = 0;
+  Acquirer acquirer_;
+  bool acquiring_ = false;
+  TimeNs acq_next_ = 0, acq_start_ = 0;
+  std::optional<TimeNs> lock_t_;
 
   std::vector<Stream> streams_;  // HF, MF (adaptive) or the single fixed stream
   TimeNs lf_next_ = 0;

@@ -8,6 +8,7 @@
 
 #include "mavtrack/core/pose.hpp"
 #include "mavtrack/core/sensor_spec.hpp"
+#include "mavtrack/tracker/acquisition.hpp"
 #include "mavtrack/tracker/background_model.hpp"
 #include "mavtrack/tracker/fov_controller.hpp"
 #include "mavtrack/tracker/trajectory_validator.hpp"
@@ -106,6 +107,8 @@ struct TrackerConfig {
   /// Static-scene model that keeps walls, columns and the floor out of the MAV's search (valid
   /// while the robot stands or only turns about the sensor).
   BackgroundConfig background;
+  /// Automatic start without a known position (Tracker::start_search, `--init auto`).
+  AcquisitionConfig acquisition;
 };
 
 }  // namespace mavtrack

@@ -27,6 +27,9 @@ struct WorldPoint {
   /// At a learned static surface (BackgroundModel): never part of the MAV, but still evidence
   /// that a cluster continues beyond the MAV's size.
   bool background = false;
+  /// In front of a learned static surface by less than the pulse length: possibly a mixed return
+  /// of a beam partly on the MAV and partly on that surface, with a depth anywhere in between.
+  bool mixed = false;
 };
 
 struct ValidatorConfig {
