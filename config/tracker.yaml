@@ -89,7 +89,7 @@ background:                      # static-scene model: walls, columns and floor 
 acquisition:                     # automatic start (--init auto): a moving object of the MAV's size
   window_s: 0.1                  # clustering window
   max_range: 40.0                # m from the sensor searched
-  min_points: 3                  # fewest returns of a candidate in one window
+  min_points: 2                  # fewest returns of a candidate in one window
   size_tolerance: 0.05           # m beyond the MAV's half diagonal (plus 3 sigma noise), blur removed
   max_count_ratio: 5.0           # more returns than this x the density model's count: a larger object
   confirm_detections: 6          # detections needed (the newest 16 are kept) ...

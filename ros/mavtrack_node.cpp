@@ -142,16 +142,23 @@ class Worker {
         std::lock_guard lock(init_mutex_);
         init = init_;
       }
-      if (!init) {
+      if (init) {
+        tracker_.initialize(points_.front().t, *init);
+        node_.info(fmt::format("tracking from ({:.3f}, {:.3f}, {:.3f}) at sensor time {:.6f} s", init->x(), init->y(),
+                               init->z(), ns_to_s(points_.front().t)));
+      } else if (params_.auto_init) {
+        tracker_.start_search(points_.front().t);
+        node_.info(fmt::format("searching for the MAV from sensor time {:.6f} s", ns_to_s(points_.front().t)));
+      } else {
         ++c_.before_init;
         return;
       }
-      tracker_.initialize(points_.front().t, *init);
       next_status_ = points_.front().t;
-      node_.info(fmt::format("tracking from ({:.3f}, {:.3f}, {:.3f}) at sensor time {:.6f} s", init->x(), init->y(),
-                             init->z(), ns_to_s(points_.front().t)));
     }
+    const bool was_searching = tracker_.acquiring();
     tracker_.process(points_);
+    if (was_searching && tracker_.lock_time())
+      node_.info(fmt::format("found the MAV at sensor time {:.6f} s", ns_to_s(*tracker_.lock_time())));
     last_t_ = points_.back().t;
     ++c_.processed;
     c_.points += points_.size();
@@ -228,8 +235,9 @@ int main(int argc, char** argv) {
         worker.set_init({p[0], p[1], p[2]});
       });
   node.info(fmt::format("mavtrack_node: {} on {}, {}", to_string(cfg.sensor), params.input_topic,
-                        params.init.empty() ? "waiting for an initial pose on " + params.init_topic
-                                            : std::string("initial position from ~init")));
+                        params.auto_init      ? std::string("searching for the MAV (~init auto)")
+                        : params.init.empty() ? "waiting for an initial pose on " + params.init_topic
+                                              : std::string("initial position from ~init")));
   node.spin();  // until SIGINT
   queue.close();
   thread.join();

@@ -43,7 +43,9 @@ NodeParams RosNode::params() const {
   // where roscpp keeps `_init:=...` as a string.
   if (!n.getParam("init", p.init)) {
     std::string text;
-    if (n.getParam("init", text)) {
+    if (n.getParam("init", text) && text == "auto") {
+      p.auto_init = true;
+    } else if (!text.empty()) {
       for (char& c : text)
         if (c == ',' || c == '[' || c == ']') c = ' ';
       std::istringstream in(text);

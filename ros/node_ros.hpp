@@ -21,6 +21,7 @@ struct NodeParams {
   std::string input_topic = "/livox/lidar";   ///< ~input_topic
   std::string input_type = "auto";            ///< ~input_type: auto | pointcloud2 | custommsg
   std::vector<double> init;                   ///< ~init: [x, y, z] (empty: wait for ~init_topic)
+  bool auto_init = false;                     ///< ~init: auto (search for the MAV, Tracker::start_search)
   std::string init_topic = "/mavtrack/init";  ///< ~init_topic: geometry_msgs/PoseStamped
   std::string frame_id = "world";             ///< ~frame_id of the outputs
   int queue_size = 10;                        ///< ~queue_size: input messages waiting for the tracker

@@ -46,6 +46,7 @@ struct Job {
   fs::path scenario;
   std::string flight, mode;
   std::optional<SensorModel> sensor;
+  bool auto_init = false;  ///< search for the MAV instead of starting at the true start state
 };
 
 struct Row {
@@ -73,7 +74,9 @@ std::vector<Row> run_jobs(const std::vector<Job>& jobs, const Context& ctx) {
   tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {
     Scenario sc = load_scenario(jobs[i].scenario);
     if (jobs[i].sensor) sc.sensor.model = *jobs[i].sensor;
-    const EvalResult r = evaluate(sc, make_config_mode(ctx.config, jobs[i].mode));
+    EvalOptions opt;
+    opt.auto_init = jobs[i].auto_init;
+    const EvalResult r = evaluate(sc, make_config_mode(ctx.config, jobs[i].mode), opt);
     Row& row = rows[i];
     row.sensor = std::string(to_string(sc.sensor.model));
     row.flight = jobs[i].flight;
@@ -359,24 +362,30 @@ Section real_flights(const Context& ctx) {
 Section adversity(const Context& ctx) {
   std::vector<Job> jobs;
   for (const auto& f : scenario_files(ctx.scenarios / "adversity"))
-    jobs.push_back({f, f.stem().string(), ctx.mode, {}});
+    for (const bool automatic : {false, true}) jobs.push_back({f, f.stem().string(), ctx.mode, {}, automatic});
   const std::vector<Row> rows = run_jobs(jobs, ctx);
   Section s{"adversity", "Walls, occlusion, distractors and take-off", "", {}, {}, {}};
   s.text =
       "Scenarios built to break a tracker (config/scenarios/adversity): a Tello 0.3 m from a wall and brushing past a "
       "column, hidden behind a column for ~2.5 s, walking people and a larger drone crossing near it, and a take-off "
-      "from the ground. False track: ground-truth time during which a fresh, non-lost track claimed a position more "
-      "than 0.3 m from the MAV.";
-  Table t{{"scenario", "ATE RMSE (cm)", "max error (cm)", "persistence", "losses", "false track (s)"}, {}};
+      "from the ground. Each is run from the true start state (given) and with the automatic start (auto: no "
+      "position given, the MAV searched for). False track: ground-truth time during which a fresh, non-lost track "
+      "claimed a position more than 0.3 m from the MAV. First lock: the first time on target.";
+  Table t{{"scenario", "start", "ATE RMSE (cm)", "max error (cm)", "persistence", "losses", "false track (s)",
+           "first lock (s)"},
+          {}};
   std::ofstream csv(ctx.out / "adversity.csv");
-  csv << "scenario,ate_rmse_m,max_error_m,persistence,track_losses,false_track_s\n";
-  for (const Row& r : rows) {
+  csv << "scenario,start,ate_rmse_m,max_error_m,persistence,track_losses,false_track_s,first_lock_s\n";
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
     const Metrics& m = r.metrics;
-    csv << fmt::format("{},{:.4f},{:.4f},{:.4f},{},{:.2f}\n", r.flight, m.ate_rmse_m, m.max_error_m, m.persistence,
-                       m.track_losses, m.false_track_s);
-    t.rows.push_back({r.flight, fmt::format("{:.1f}", 100 * m.ate_rmse_m), fmt::format("{:.1f}", 100 * m.max_error_m),
-                      fmt::format("{:.3f}", m.persistence), std::to_string(m.track_losses),
-                      fmt::format("{:.2f}", m.false_track_s)});
+    const char* start = jobs[i].auto_init ? "auto" : "given";
+    csv << fmt::format("{},{},{:.4f},{:.4f},{:.4f},{},{:.2f},{:.2f}\n", r.flight, start, m.ate_rmse_m, m.max_error_m,
+                       m.persistence, m.track_losses, m.false_track_s, m.first_lock_s);
+    t.rows.push_back({r.flight, start, fmt::format("{:.1f}", 100 * m.ate_rmse_m),
+                      fmt::format("{:.1f}", 100 * m.max_error_m), fmt::format("{:.3f}", m.persistence),
+                      std::to_string(m.track_losses), fmt::format("{:.2f}", m.false_track_s),
+                      m.first_lock_s < 0 ? std::string("never") : fmt::format("{:.2f}", m.first_lock_s)});
   }
   s.tables.push_back(t);
   return s;

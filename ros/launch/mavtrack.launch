@@ -5,7 +5,8 @@
   <arg name="input_topic" default="/livox/lidar"/>
   <!-- auto | pointcloud2 (livox_ros_driver2 xfer_format 0) | custommsg (xfer_format 1) -->
   <arg name="input_type" default="auto"/>
-  <!-- initial MAV position "x,y,z" in the world frame; empty: wait for a PoseStamped on init_topic -->
+  <!-- initial MAV position "x,y,z" in the world frame; auto: search for it; empty: wait for a
+       PoseStamped on init_topic -->
   <arg name="init" default=""/>
   <arg name="init_topic" default="/mavtrack/init"/>
   <arg name="frame_id" default="world"/>

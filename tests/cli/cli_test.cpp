@@ -146,3 +146,31 @@ TEST_F(Cli, TruncatedRecordingKeepsEverythingTrackedBeforeTheError) {
   const auto summary = nlohmann::json::parse(read_file(trk / "summary.json"));
   EXPECT_NE(summary["error"].get<std::string>(), "");
 }
+
+TEST_F(Cli, TrackWithAutomaticStartFindsTheMav) {
+  const fs::path sim = dir_ / "sim", trk = dir_ / "trk";
+  ASSERT_EQ(run("simulate " + (dir_ / "short.yaml").string() + " --out " + sim.string()).code, 0);
+  const Result r = run("track " + (sim / "recording.ply").string() + " --init auto --out " + trk.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto summary = nlohmann::json::parse(read_file(trk / "summary.json"));
+  EXPECT_EQ(summary["init"].get<std::string>(), "auto");
+  // The static scene is learned for 1 s first; the Tello flies at 1 m/s from the start.
+  const double lock = summary["first_lock_s"].get<double>();
+  EXPECT_GT(lock, 1.0);
+  EXPECT_LT(lock, 2.5);
+  // The first estimate is the lock, on the Tello (ground truth every 10 ms).
+  const auto tum = lines(trk / "trajectory.tum");
+  ASSERT_GT(tum.size(), 20u);
+  double t = 0, x = 0, y = 0, z = 0;
+  std::istringstream(tum.front()) >> t >> x >> y >> z;
+  EXPECT_NEAR(t, lock, 1e-6);
+  const auto gt = lines(sim / "ground_truth.tum");
+  const auto row = static_cast<std::size_t>(std::lround(t / 0.01));
+  ASSERT_LT(row, gt.size());
+  double gt_t = 0, gx = 0, gy = 0, gz = 0;
+  std::istringstream(gt[row]) >> gt_t >> gx >> gy >> gz;
+  EXPECT_NEAR(gt_t, t, 0.006);
+  EXPECT_LT(std::hypot(x - gx, y - gy, z - gz), 0.1);
+
+  EXPECT_EQ(run("track " + (sim / "recording.ply").string() + " --init autox --out " + trk.string()).code, 2);
+}

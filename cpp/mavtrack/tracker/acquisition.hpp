@@ -21,7 +21,7 @@ namespace mavtrack {
 struct AcquisitionConfig {
   double window_s = 0.1;    ///< clustering window (s): MF-like, dense enough for a Tello to ~12 m
   double max_range = 40.0;  ///< searched out to this range from the sensor (m)
-  int min_points = 3;       ///< fewest returns of a candidate cluster in one window
+  int min_points = 2;       ///< fewest returns of a candidate cluster in one window (one is any noise return)
   /// A cluster's radius (its farthest point from its centroid, blur removed with the candidate's
   /// velocity) may exceed the MAV's half diagonal by this, plus 3 sigma of point noise (m).
   double size_tolerance = 0.05;
