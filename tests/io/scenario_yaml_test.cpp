@@ -194,6 +194,11 @@ TEST(ScenarioYaml, RejectsImpossibleValues) {
   EXPECT_THAT(error_of(edit("speed: 1.2", "speed: -1.2")), HasSubstr("distractors[0].trajectory.speed"));
   EXPECT_THAT(error_of(edit("ground_z: -0.1", "ground_z: 0.6")),
               AllOf(HasSubstr("sensor.position"), HasSubstr("above the ground")));
+  // Absurd magnitudes: an error, not a trajectory of 1e99 samples.
+  EXPECT_THAT(error_of(edit("size: [0.4, 0.4, 3.0]", "size: [0.4, 0.4, 3e99]")),
+              AllOf(HasSubstr("scene.boxes[0].size[2]"), HasSubstr("beyond 1e6 m")));
+  EXPECT_THAT(error_of(edit("radius: 1.5", "radius: 1.5e5")),
+              AllOf(HasSubstr("trajectory"), HasSubstr("longer than one hour")));
 }
 
 TEST(ScenarioYaml, RejectsUnknownModelsAndTypes) {

@@ -140,7 +140,13 @@ Eigen::Vector3d YamlReader::vec3(const YAML::Node& n, const std::string& path) c
   if (!n.IsSequence()) fail(n, path, fmt::format("expected a list of 3 numbers, got {}", type_name(n)));
   if (n.size() != 3) fail(n, path, fmt::format("expected a list of 3 numbers, got {} element(s)", n.size()));
   Eigen::Vector3d v;
-  for (int i = 0; i < 3; ++i) v[i] = number(n[i], fmt::format("{}[{}]", path, i));
+  for (int i = 0; i < 3; ++i) {
+    const std::string at = fmt::format("{}[{}]", path, i);
+    v[i] = number(n[i], at);
+    // Positions and sizes of a lidar scene: anything beyond 1000 km is a typo, and would overflow
+    // the simulator's and tracker's grids.
+    if (std::abs(v[i]) > 1e6) fail(n[i], at, fmt::format("{} is beyond 1e6 m", v[i]));
+  }
   return v;
 }
 

@@ -14,12 +14,23 @@ namespace mavtrack {
 namespace {
 
 constexpr double kSamplePeriod = 0.01;  // 100 Hz, as motion capture delivers
+// Longest trajectory built: 360 k samples. Longer ones come from absurd inputs (a line to 1e99 m,
+// a speed of 1e-9 m/s, mocap time stamps in the wrong unit) and would exhaust memory.
+constexpr double kMaxDurationS = 3600.0;
+
+void require(bool ok, const char* what);
+
+/// Samples in [0, T] at kSamplePeriod; rejects non-finite and over-long durations.
+int sample_count(double T, const char* what) {
+  require(std::isfinite(T) && T <= kMaxDurationS, what);
+  return std::max(1, static_cast<int>(std::ceil(T / kSamplePeriod)));
+}
 
 /// Samples a motion given by a velocity function v(t) on [0, T] starting at p0: positions are
 /// integrated with fine trapezoid steps, stored every kSamplePeriod.
 Trajectory integrate_velocity(const Eigen::Vector3d& p0, double T, const std::function<Eigen::Vector3d(double)>& vel) {
   constexpr int kSub = 100;
-  const int n = std::max(1, static_cast<int>(std::ceil(T / kSamplePeriod)));
+  const int n = sample_count(T, "trajectory: longer than one hour (3600 s)");
   const double h = T / n;
   std::vector<double> ts{0.0};
   std::vector<Eigen::Vector3d> ps{p0}, vs{vel(0.0)};
@@ -54,7 +65,7 @@ Trajectory constant_speed_curve(const std::function<Eigen::Vector3d(double)>& cu
     const double f = (rem - s[j - 1]) / std::max(1e-12, s[j] - s[j - 1]);
     return phi[j - 1] + f * (phi[j] - phi[j - 1]);
   };
-  const int n = std::max(1, static_cast<int>(std::ceil(T / kSamplePeriod)));
+  const int n = sample_count(T, "trajectory: longer than one hour (3600 s)");
   std::vector<double> ts;
   std::vector<Eigen::Vector3d> ps, vs;
   for (int i = 0; i <= n; ++i) {
@@ -360,6 +371,7 @@ Trajectory make_from_mocap(const std::vector<double>& t_in, const std::vector<Ei
   for (std::size_t k = 0; k < pieces.size(); ++k) {
     const Piece& pc = pieces[k];
     const double t_begin = ts[pc.a], t_end = ts[pc.b - 1];
+    require(t_end - t_begin <= kMaxDurationS, "mocap: a flight longer than one hour (3600 s)");
     const int n = std::max(0, static_cast<int>(std::floor((t_end - t_begin) / kSamplePeriod)));
     for (int i = 0; i <= n; ++i) {
       const double tq = (i == n) ? t_end : t_begin + i * kSamplePeriod;

@@ -30,11 +30,15 @@ HermiteSpline::HermiteSpline(std::vector<double> t, std::vector<Eigen::Vector3d>
   table_t_.push_back(t_.front());
   s_.push_back(0.0);
   for (std::size_t i = 0; i + 1 < t_.size(); ++i) {
-    const double h = (t_[i + 1] - t_[i]) / kSub;
+    const double seg = t_[i + 1] - t_[i], h = seg / kSub;
     for (int k = 0; k < kSub; ++k) {
       const double a = t_[i] + k * h, mid = a + 0.5 * h;
       double ds = 0;
-      for (std::size_t g = 0; g < kGaussX.size(); ++g) ds += kGaussW[g] * speed(mid + 0.5 * h * kGaussX[g]);
+      // The segment is known: no search per evaluation.
+      for (std::size_t g = 0; g < kGaussX.size(); ++g)
+        ds += kGaussW[g] *
+              hermite_velocity(p_[i], v_[i], p_[i + 1], v_[i + 1], seg, (mid + 0.5 * h * kGaussX[g] - t_[i]) / seg)
+                  .norm();
       table_t_.push_back(k + 1 == kSub ? t_[i + 1] : a + h);
       s_.push_back(s_.back() + 0.5 * h * ds);
     }

@@ -113,6 +113,25 @@ ValidationResult TrajectoryValidator::validate(std::span<const StateSample> stat
   std::vector<SurfaceSample> surface;
   Eigen::Vector3d surface_size = Eigen::Vector3d::Constant(-1.0);
   std::vector<double> w;
+  // Each (patch, noise offset) moves by under a quarter voxel per step, so it mostly stays in the
+  // voxel of the step before: its weight is summed locally and enters the hash map only when its
+  // voxel changes.
+  const std::size_t n_offsets = sigma_r < 0.1 * voxel ? 1 : kNoiseOffset.size();
+  std::vector<std::pair<VoxelKey, double>> pending;
+  auto flush = [&] {
+    for (const auto& [key, weight] : pending)
+      if (weight > 0) expected[key] += weight;
+    pending.clear();
+  };
+  auto add = [&](std::size_t slot, VoxelKey key, double weight) {
+    auto& [k, acc] = pending[slot];
+    if (k != key) {
+      if (acc > 0) expected[k] += acc;
+      k = key;
+      acc = 0;
+    }
+    acc += weight;
+  };
   for (int k = 0; k < n_steps; ++k) {
     const double tm = (k + 0.5) * dt;
     const Eigen::Vector3d c = spline.position(tm), v = spline.velocity(tm);
@@ -126,6 +145,8 @@ ValidationResult TrajectoryValidator::validate(std::span<const StateSample> stat
     if ((grown - surface_size).cwiseAbs().maxCoeff() > 1e-3) {  // the footprint grows slowly with distance
       surface = box_surface(grown, 0.5 * voxel);
       surface_size = grown;
+      flush();
+      pending.assign(surface.size() * n_offsets, {0, 0.0});
     }
     const Eigen::Matrix3d R = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     double wsum = 0;
@@ -141,14 +162,15 @@ ValidationResult TrajectoryValidator::validate(std::span<const StateSample> stat
       const Eigen::Vector3d q = c + R * surface[i].p;
       const Eigen::Vector3d los = (q - sensor_origin).normalized();
       const double n_i = count * w[i] / wsum;
-      if (sigma_r < 0.1 * voxel) {
-        expected[voxel_key(q, inv_voxel)] += n_i;
+      if (n_offsets == 1) {
+        add(i, voxel_key(q, inv_voxel), n_i);
         continue;
       }
-      for (std::size_t g = 0; g < kNoiseOffset.size(); ++g)
-        expected[voxel_key(q + kNoiseOffset[g] * sigma_r * los, inv_voxel)] += n_i * kNoiseWeight[g];
+      for (std::size_t g = 0; g < n_offsets; ++g)
+        add(i * n_offsets + g, voxel_key(q + kNoiseOffset[g] * sigma_r * los, inv_voxel), n_i * kNoiseWeight[g]);
     }
   }
+  flush();
 
   // --- Observed cloud: window points inside the corridor around the path.
   const double radius = 0.5 * size.maxCoeff() + config_.corridor_margin;
@@ -164,6 +186,25 @@ ValidationResult TrajectoryValidator::validate(std::span<const StateSample> stat
   lo.array() -= radius;
   hi.array() += radius;
 
+  // Segments of the path polyline by grid cell: each is listed in every cell its bounding box,
+  // grown by the corridor radius, touches, so a point's own cell lists every segment within the
+  // radius of it (in index order, so that the nearest one found is the same as by a full scan).
+  const double cell = 2.0 * radius, inv_cell = 1.0 / cell;
+  std::vector<std::pair<VoxelKey, std::uint32_t>> cell_segments;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const Eigen::Vector3d a = path[i].p.cwiseMin(path[i + 1].p).array() - radius;
+    const Eigen::Vector3d b = path[i].p.cwiseMax(path[i + 1].p).array() + radius;
+    const Eigen::Vector3i ca = (a * inv_cell).array().floor().cast<int>(),
+                          cb = (b * inv_cell).array().floor().cast<int>();
+    for (int x = ca.x(); x <= cb.x(); ++x)
+      for (int y = ca.y(); y <= cb.y(); ++y)
+        for (int z = ca.z(); z <= cb.z(); ++z)
+          cell_segments.emplace_back(
+              voxel_key(Eigen::Vector3d((x + 0.5) * cell, (y + 0.5) * cell, (z + 0.5) * cell), inv_cell),
+              static_cast<std::uint32_t>(i));
+  }
+  std::sort(cell_segments.begin(), cell_segments.end());
+
   std::unordered_set<VoxelKey> observed;
   std::vector<double> cross, vertical;
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
@@ -172,10 +213,14 @@ ValidationResult TrajectoryValidator::validate(std::span<const StateSample> stat
     if (wp.t < res.t_begin || wp.t > res.t_end) continue;
     const Eigen::Vector3d q = wp.p.cast<double>();
     if ((q.array() < lo.array()).any() || (q.array() > hi.array()).any()) continue;
-    // Nearest point of the path polyline, with its tangent.
+    // Nearest point of the path polyline, with its tangent, among the segments of q's cell.
     double best = std::numeric_limits<double>::infinity();
     Eigen::Vector3d nearest = path.front().p, tangent = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const VoxelKey qk = voxel_key(q, inv_cell);
+    const auto first =
+        std::lower_bound(cell_segments.begin(), cell_segments.end(), std::make_pair(qk, std::uint32_t{0}));
+    for (auto it = first; it != cell_segments.end() && it->first == qk; ++it) {
+      const std::size_t i = it->second;
       const Eigen::Vector3d seg = path[i + 1].p - path[i].p;
       const double len2 = seg.squaredNorm();
       const double u = len2 > 0 ? std::clamp((q - path[i].p).dot(seg) / len2, 0.0, 1.0) : 0.0;
