@@ -14,7 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
-build=build-fuzz
+build=${MAVTRACK_FUZZ_BUILD:-build-fuzz}  # another directory lets two runs go side by side
 jobs=${JOBS:-2}
 
 ros_flag=OFF

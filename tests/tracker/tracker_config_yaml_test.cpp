@@ -129,6 +129,8 @@ TEST(TrackerConfigYaml, RejectsUnknownKeysAndBadValues) {
   expect_error("fusion: {accel_psd: -1}", "fusion.accel_psd", "positive");
   expect_error("extraction: {motion_compensation: maybe}", "extraction.motion_compensation", "true or false");
   expect_error("target: {size: [0.1, 0.1]}", "target.size", "3 numbers");
+  expect_error("target: {size: [0.1, 0.1, 40]}", "target.size", "larger than 10 m");
+  expect_error("target: {size: [0.1, 0.1, 2e255]}", "target.size[2]", "beyond 1e6 m");
   expect_error("track: {coast_after_s: 2, lost_after_s: 1}", "track", "coast_after_s");
   expect_error("fixed_hz: .nan", "fixed_hz", "finite");
   expect_error("a: [", "cfg.yaml", "YAML syntax error");

@@ -68,6 +68,8 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                     if (k == "size") {
                       c.target_size = r.vec3(v, p);
                       if ((c.target_size.array() <= 0).any()) r.fail(v, p, "all sizes must be positive");
+                      // The density model, gates and voxel grids assume a MAV, not a building.
+                      if ((c.target_size.array() > 10.0).any()) r.fail(v, p, "a MAV larger than 10 m");
                     }
                     if (k == "reflectivity") c.target_reflectivity = r.fraction(v, p);
                     if (k == "fill") c.target_fill = r.fraction(v, p);

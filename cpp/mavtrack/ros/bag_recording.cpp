@@ -20,15 +20,24 @@ bool is_cloud_type(const std::string& datatype) {
   return datatype == "sensor_msgs/PointCloud2" || is_custom_msg_type(datatype);
 }
 
-// rosbag_storage for indexed bags, the record scanner for cut or unfinished ones.
+// The record scanner for uncompressed bags, complete, cut or unfinished: it checks every record
+// and header-field length against the file before reading (rosbag_storage 1.15 reads past its
+// buffers on some damaged headers, docs/RELIABILITY.md). rosbag_storage only for bags with
+// compressed chunks, which the scanner cannot read.
 class RawBag {
  public:
   explicit RawBag(const std::filesystem::path& path) {
+    if (is_ros_bag(path)) {
+      auto scan = std::make_unique<BagScanner>(path);
+      if (!scan->compressed()) {
+        scanner_ = std::move(scan);
+        return;
+      }
+    }
     try {
       indexed_ = std::make_unique<rosbridge::BagReader>(path.string());
     } catch (const std::exception& e) {
-      if (!is_ros_bag(path)) throw InputError(fmt::format("{}: cannot read the bag: {}", path.string(), e.what()));
-      scanner_ = std::make_unique<BagScanner>(path);  // the index at the end is missing or cut
+      throw InputError(fmt::format("{}: cannot read the bag: {}", path.string(), e.what()));
     }
   }
   std::vector<rosbridge::TopicInfo> topics() const { return indexed_ ? indexed_->topics() : scanner_->topics(); }
@@ -48,8 +57,8 @@ class RawBag {
   bool next(rosbridge::RawMessage& m) { return indexed_ ? indexed_->next(m) : scanner_->next(m); }
   /// Why a scanned bag ends early.
   std::optional<std::string> damage() const {
-    return scanner_ ? std::optional<std::string>(scanner_->damage().value_or("no index (unfinished recording)"))
-                    : std::nullopt;
+    if (!scanner_ || scanner_->complete()) return std::nullopt;
+    return scanner_->damage().value_or("no index (unfinished recording)");
   }
 
  private:

@@ -11,7 +11,7 @@ namespace mavtrack {
 namespace {
 
 constexpr std::string_view kMagic = "#ROSBAG V2.0\n";
-constexpr std::uint8_t kOpMessage = 0x02, kOpChunk = 0x05, kOpConnection = 0x07;
+constexpr std::uint8_t kOpMessage = 0x02, kOpBagHeader = 0x03, kOpChunk = 0x05, kOpConnection = 0x07;
 
 using Fields = std::map<std::string, std::string>;
 
@@ -75,6 +75,7 @@ void BagScanner::scan_records(std::uint64_t begin, std::uint64_t end, bool insid
     if (*op == kOpChunk) {
       if (inside_chunk) return fail("chunk inside a chunk");
       const auto c = f.find("compression");
+      compressed_ = compressed_ || (c != f.end() && c->second != "none");
       if (c == f.end() || c->second != "none")
         return fail(fmt::format("{}-compressed chunk (only uncompressed chunks are scanned)",
                                 c == f.end() ? "unknown" : c->second));
@@ -86,6 +87,8 @@ void BagScanner::scan_records(std::uint64_t begin, std::uint64_t end, bool insid
       }
     } else if (end - data_pos < data_len) {
       return fail("truncated record");
+    } else if (*op == kOpBagHeader) {
+      if (const auto index = field_as<std::uint64_t>(f, "index_pos")) index_pos_ = *index;
     } else if (*op == kOpConnection) {
       const auto conn = field_as<std::uint32_t>(f, "conn");
       std::string data(data_len, '\0');

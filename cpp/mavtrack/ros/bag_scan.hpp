@@ -28,6 +28,10 @@ class BagScanner {
   /// Where the readable part ends and why ("truncated record at byte N"), if it does before the
   /// end of a well-formed file.
   const std::optional<std::string>& damage() const { return damage_; }
+  /// The bag header points at an index inside the file and every record up to the end is intact.
+  bool complete() const { return !damage_ && index_pos_ > 0 && index_pos_ < file_size_; }
+  /// A chunk is compressed (bz2, lz4): the scan stops there.
+  bool compressed() const { return compressed_; }
   /// Iterates the messages of `topic` in file order.
   void select(const std::string& topic);
   bool next(rosbridge::RawMessage& m);
@@ -49,6 +53,8 @@ class BagScanner {
   std::map<std::uint32_t, Connection> connections_;
   std::vector<Entry> entries_;
   std::optional<std::string> damage_;
+  std::uint64_t index_pos_ = 0;
+  bool compressed_ = false;
   std::vector<std::uint32_t> selected_;
   std::size_t next_ = 0;
 };

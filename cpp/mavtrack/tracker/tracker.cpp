@@ -245,6 +245,10 @@ void Tracker::plan_next(Stream& s) {
     d = s.id == StreamId::hf ? policy_.hf(distance, speed) : policy_.mf(distance, speed);
   }
   d.t = s.t_end;
+  // A degenerate configuration (accepted limits that make the density model overflow) must not
+  // stop the streams: fall back to the stream's shortest window.
+  if (!std::isfinite(d.integration_s) || d.integration_s <= 0)
+    d.integration_s = s.id == StreamId::hf ? config_.hf.min_integration_s : config_.mf.min_integration_s;
   s.integration_s = d.integration_s;
   s.t_end += std::max<TimeNs>(s_to_ns(d.integration_s), 1);
   decisions_.push_back(d);
