@@ -27,12 +27,15 @@ bool is_cloud_type(const std::string& datatype) {
 class RawBag {
  public:
   explicit RawBag(const std::filesystem::path& path) {
-    if (is_ros_bag(path)) {
-      auto scan = std::make_unique<BagScanner>(path);
-      if (!scan->compressed()) {
-        scanner_ = std::move(scan);
-        return;
-      }
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) throw InputError(fmt::format("{}: no such file", path.string()));
+    // Nothing without the exact bag 2.0 magic reaches rosbag_storage (it accepts variants).
+    if (!is_ros_bag(path))
+      throw InputError(fmt::format("{}: not a ROS bag 2.0 (no '#ROSBAG V2.0' line)", path.string()));
+    auto scan = std::make_unique<BagScanner>(path);
+    if (!scan->compressed()) {
+      scanner_ = std::move(scan);
+      return;
     }
     try {
       indexed_ = std::make_unique<rosbridge::BagReader>(path.string());

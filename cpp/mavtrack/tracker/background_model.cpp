@@ -33,6 +33,7 @@ BackgroundModel::BackgroundModel(const BackgroundConfig& config) : config_(confi
 }
 
 void BackgroundModel::clear() {
+  if (t0_ < 0) return;  // nothing learned since the grid was last cleared (the grid is large)
   std::fill(cells_.begin(), cells_.end(), Cell{});
   t0_ = -1;
 }

@@ -420,13 +420,23 @@ void Tracker::insert_slice(std::span<const Point> pts) {
   const float bg_noise = static_cast<float>(3.0 * point_sigma(cs.norm()));
   const Eigen::Vector3f cwf = cw.cast<float>();
   any_point_ = true;
+  // The loop's state lives in locals (registers) and is written back after it: this loop runs
+  // once per return, and stores to members on every return cost a third of its instructions.
+  TimeNs last_t = last_point_t_;
+  unsigned countdown = background_countdown_;
+  const float csx = cs.x(), csy = cs.y(), csz = cs.z();
   for (const Point& pt : pts) {
-    if (pt.t < last_point_t_) continue;  // out of order: the windows before it are closed
-    last_point_t_ = pt.t;
-    const float q2 = (pt.xyz - cs).squaredNorm();
+    if (pt.t < last_t) continue;  // out of order: the windows before it are closed
+    last_t = pt.t;
+    const float qx = pt.xyz.x() - csx, qy = pt.xyz.y() - csy, qz = pt.xyz.z() - csz;
+    const float q2 = qx * qx + qy * qy + qz * qz;
     // Beyond the margin the background still learns from every kBackgroundStride-th return, so
     // that a column far from the MAV is known by the time a lost track's search reaches it.
-    const bool sampled = background && ++background_counter_ % kBackgroundStride == 0;
+    bool sampled = false;
+    if (background && --countdown == 0) {
+      countdown = kBackgroundStride;
+      sampled = true;
+    }
     if (!(q2 < learn2) && !(sampled && pt.xyz.allFinite())) continue;  // also rejects NaN and Inf
     if (pt.is_no_return()) continue;
     // The data sheet's blind zone: nothing nearer is a measurement of the MAV (or of anything).
@@ -460,6 +470,8 @@ void Tracker::insert_slice(std::span<const Point> pts) {
     }
     buffer_.push_back({pw, pt.t, is_background, is_mixed});
   }
+  last_point_t_ = last_t;
+  background_countdown_ = countdown;
 }
 
 std::span<const WorldPoint> Tracker::window(TimeNs from, TimeNs to) const {

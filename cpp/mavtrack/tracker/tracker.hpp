@@ -114,7 +114,7 @@ class Tracker {
   TrajectoryValidator validator_;
   FovController fov_;
   BackgroundModel background_;
-  unsigned background_counter_ = 0;
+  unsigned background_countdown_ = 32;  // returns until the next sampled one (kBackgroundStride)
   Acquirer acquirer_;
   bool acquiring_ = false;
   TimeNs acq_next_ = 0, acq_start_ = 0;

@@ -17,9 +17,13 @@ namespace {
 using VoxelKey = std::uint64_t;
 
 VoxelKey voxel_key(const Eigen::Vector3d& p, double inv_size) {
-  // 21 bits per axis: +-52 km at 5 cm voxels, far beyond any lidar range.
+  // 21 bits per axis: +-52 km at 5 cm voxels, far beyond any lidar range. Floor by truncation and
+  // correction (std::floor is a library call without SSE4.1; exact for these magnitudes).
   auto axis = [&](double x) {
-    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x * inv_size)) + (1 << 20)) & 0x1FFFFF;
+    const double s = x * inv_size;
+    auto i = static_cast<std::int64_t>(s);
+    i -= static_cast<double>(i) > s;
+    return static_cast<std::uint64_t>(i + (1 << 20)) & 0x1FFFFF;
   };
   return (axis(p.x()) << 42) | (axis(p.y()) << 21) | axis(p.z());
 }
