@@ -42,6 +42,8 @@ for t in "${targets[@]}"; do
   bin="$build/fuzz/${t}_fuzz"
   [[ -x "$bin" ]] || { echo "error: no fuzz target $t ($bin)" >&2; exit 2; }
   mkdir -p "$build/corpus/$t" "$build/findings/$t" "$build/logs"
+  # Findings of an earlier run are not this run's (they stay in the log of that run).
+  rm -f "$build/findings/$t"/*
   log="$build/logs/$t.log"
   # rosbag_storage allocates a record header's declared length (up to 4 GB of untouched virtual
   # memory) before finding the file too short: above libFuzzer's 2 GB malloc limit, harmless in a
