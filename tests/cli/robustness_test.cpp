@@ -32,26 +32,16 @@
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/trajectory_csv.hpp"
 
+#include "../cli_run.hpp"
+
 namespace fs = std::filesystem;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string output;  // stdout and stderr
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(MAVTRACK_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using cli_run::Result;
+using cli_run::run;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -21,6 +21,8 @@
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/sim/simulator.hpp"
 
+#include "../cli_run.hpp"
+
 using namespace mavtrack;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
@@ -67,20 +69,8 @@ std::size_t count_points(PointSource& s) {
   return n;
 }
 
-struct Result {
-  int code;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(MAVTRACK_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using cli_run::Result;
+using cli_run::run;
 
 }  // namespace
 

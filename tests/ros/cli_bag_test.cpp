@@ -13,25 +13,15 @@
 
 #include "mavtrack/ros/bridge.hpp"
 
+#include "../cli_run.hpp"
+
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(MAVTRACK_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using cli_run::Result;
+using cli_run::run;
 
 std::vector<std::string> lines(const fs::path& p) {
   std::vector<std::string> out;

@@ -59,22 +59,26 @@ void Tracker::initialize(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::
   start_track(t, p_world, v);
 }
 
-void Tracker::start_search(TimeNs t) {
-  background_.clear();
-  acquirer_.clear();
-  ground_.clear();
+void Tracker::clear_windows(TimeNs t) {
   buffer_.clear();
   begin_ = 0;
   history_.clear();
-  streams_.clear();
+  ground_.clear();
   fov_.reset();
+  streams_.clear();
+  last_point_t_ = t;
+}
+
+void Tracker::start_search(TimeNs t) {
+  background_.clear();
+  acquirer_.clear();
+  clear_windows(t);
   acquiring_ = true;
   lock_t_.reset();
   status_ = TrackStatus::lost;
   yaw_rate_ = 0;
   acq_start_ = t;
   acq_next_ = t + std::max<TimeNs>(s_to_ns(config_.acquisition.window_s), 1);
-  last_point_t_ = t;
 }
 
 void Tracker::start_track(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::Vector3d& v) {
@@ -85,13 +89,7 @@ void Tracker::start_track(TimeNs t, const Eigen::Vector3d& p_world, const Eigen:
   fix_gate_ = config_.gate_sigma * std::sqrt(3.0) * config_.initial_pos_sigma + 0.5 * config_.target_size.norm() +
               config_.gate_margin;
   track_confidence_ = 0.5;
-  buffer_.clear();
-  begin_ = 0;
-  history_.clear();
-  ground_.clear();
-  fov_.reset();
-  last_point_t_ = t;
-  streams_.clear();
+  clear_windows(t);
   if (config_.mode == TrackerMode::adaptive) {
     streams_.push_back({StreamId::hf, t, 0, config_.hf.min_points});
     streams_.push_back({StreamId::mf, t, 0, config_.mf.min_points});

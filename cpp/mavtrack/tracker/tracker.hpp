@@ -85,6 +85,8 @@ class Tracker {
   // While acquiring: every return within the search range is learned and kept when foreground.
   void insert_search_slice(std::span<const Point> pts);
   void run_acquisition(TimeNs t_end);
+  // Empties the point buffer, state history, ground samples and streams (the background stays).
+  void clear_windows(TimeNs t);
   // Clears everything but the learned background, then starts the track at (p, v).
   void start_track(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::Vector3d& v);
   // Sensor-to-world rotation at the robot's yaw at t (cached).
