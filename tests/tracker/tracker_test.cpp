@@ -400,6 +400,63 @@ TEST(Tracker, BackgroundModelKeepsTheTrackAlongAWallAtThirtyCentimetres) {
   EXPECT_GT(with.metrics.persistence, without.metrics.persistence + 0.3);
 }
 
+TEST(Tracker, ReturnsOutOfTimeOrderAreDroppedAsIfNeverSent) {
+  // The prefilter tests returns in blocks and skips whole blocks far from the MAV; a return older
+  // than one already seen must still be dropped exactly as the per-return rule says, wherever it
+  // sits in a block, near the MAV or far from it. The stream with such returns injected must give
+  // the estimates of the stream without them, bit for bit.
+  const Eigen::Vector3d a(5.0, -1.0, 0), b(6.0, 1.0, 0.3), z = Eigen::Vector3d::Zero();
+  Scenario sc = make_scenario(Trajectory({0.0, 1.5, 4.0}, {a, a, b}, {z, z, z}));
+  Box wall;
+  wall.center = {6.6, 0, 0.5};
+  wall.size = {0.2, 8, 3};
+  sc.scene.boxes.push_back(wall);
+  const auto chunks = record(sc);
+  std::vector<PointChunk> injected = chunks;
+  int near = 0, far = 0;
+  for (std::size_t c = 0; c < injected.size(); ++c) {
+    std::vector<Point>& pts = injected[c].points;
+    if (c % 3 != 0 || pts.size() < 20) continue;
+    // A copy of a return (alternately one near the MAV and any other), stamped just before the
+    // return it follows, at a position that moves through the blocks.
+    const std::size_t at = 1 + (c * 7) % (pts.size() - 1);
+    const Eigen::Vector3f mav =
+        (sc.target.trajectory.position(ns_to_s(pts[at].t)) - sc.sensor.pose.position).cast<float>();
+    std::size_t src = (c * 13) % pts.size();
+    if (c % 2 == 0)
+      for (std::size_t k = 0; k < pts.size(); ++k)
+        if ((pts[k].xyz - mav).norm() < 0.5f) src = k;
+    Point p = pts[src];
+    p.t = pts[at - 1].t - 1;
+    ((pts[src].xyz - mav).norm() < 0.5f ? near : far) += 1;
+    pts.insert(pts.begin() + static_cast<std::ptrdiff_t>(at), p);
+  }
+  ASSERT_GT(near, 20);
+  ASSERT_GT(far, 100);
+  const auto run = [&](Tracker& tracker, const std::vector<PointChunk>& stream) {
+    std::vector<Estimate> out;
+    tracker.initialize(0, sc.target.trajectory.position(0.0));
+    for (const PointChunk& chunk : stream) {
+      tracker.process(chunk.points);
+      for (const Estimate& e : tracker.take_estimates()) out.push_back(e);
+    }
+    tracker.finish();
+    for (const Estimate& e : tracker.take_estimates()) out.push_back(e);
+    return out;
+  };
+  Tracker clean(TrackerConfig{}), dirty(TrackerConfig{});
+  const std::vector<Estimate> clean_est = run(clean, chunks), dirty_est = run(dirty, injected);
+  ASSERT_GT(clean_est.size(), 100u);
+  ASSERT_EQ(clean_est.size(), dirty_est.size());
+  for (std::size_t k = 0; k < clean_est.size(); ++k) {
+    ASSERT_EQ(clean_est[k].t, dirty_est[k].t) << k;
+    ASSERT_EQ(clean_est[k].p, dirty_est[k].p) << k;
+    ASSERT_EQ(clean_est[k].points, dirty_est[k].points) << k;
+  }
+  // The static scene too (the far returns it samples are counted in time order).
+  EXPECT_TRUE(clean.background() == dirty.background());
+}
+
 TEST(Tracker, SkipsNoReturnsAndNonFinitePoints) {
   TrackerConfig cfg;
   Tracker tracker(cfg);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 #include <numbers>
 
 namespace mavtrack {
@@ -29,17 +30,24 @@ BackgroundModel::BackgroundModel(const BackgroundConfig& config) : config_(confi
   min_el_ = static_cast<float>(config_.min_el_deg * std::numbers::pi / 180.0);
   forget_ = static_cast<float>(config_.forget_s);
   min_static_ = static_cast<float>(config_.min_static_s);
-  cells_.assign(static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_), Cell{});
+  n_cells_ = static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_);
+  allocate();
+}
+
+void BackgroundModel::allocate() {
+  cells_.reset();  // the old grid goes back first
+  cells_.reset(static_cast<Cell*>(std::calloc(n_cells_, sizeof(Cell))));
+  if (!cells_) throw std::bad_alloc();
 }
 
 void BackgroundModel::clear() {
   if (t0_ < 0) return;  // nothing learned since the grid was last cleared (the grid is large)
-  std::fill(cells_.begin(), cells_.end(), Cell{});
+  allocate();
   t0_ = -1;
 }
 
 bool BackgroundModel::locate(const Eigen::Vector3f& rel, std::size_t& index, float& range) const {
-  if (cells_.empty()) return false;
+  if (n_cells_ == 0) return false;
   const float h2 = rel.x() * rel.x() + rel.y() * rel.y();
   const float h = std::sqrt(h2);
   range = std::sqrt(h2 + rel.z() * rel.z());

@@ -5,7 +5,9 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <vector>
+#include <algorithm>
+#include <cstdlib>
+#include <memory>
 
 #include "mavtrack/core/point.hpp"
 
@@ -40,6 +42,11 @@ class BackgroundModel {
   /// True when `rel` lies in front of a learned surface by less than mixed_depth.
   bool is_near_surface(const Eigen::Vector3f& rel) const;
   void clear();
+  /// The same surfaces learned (at the same times) in every cell.
+  friend bool operator==(const BackgroundModel& a, const BackgroundModel& b) {
+    return a.t0_ == b.t0_ && a.n_cells_ == b.n_cells_ &&
+           std::equal(a.cells_.get(), a.cells_.get() + a.n_cells_, b.cells_.get());
+  }
 
  private:
   // One static surface seen through a cell (times in seconds since the first learned return).
@@ -47,11 +54,13 @@ class BackgroundModel {
     float range = 0;  // m; 0 = free
     float first = 0;  // first time a return reached it
     float seen = 0;   // last time a return reached it
+    friend bool operator==(const Surface&, const Surface&) = default;
   };
   // Two surfaces per cell: at the edge of a column a cell sees both the column and the wall
   // behind it, and both are background.
   struct Cell {
     Surface s[2];
+    friend bool operator==(const Cell&, const Cell&) = default;
   };
   // Index of the cell of `rel` and its range; false outside the grid.
   bool locate(const Eigen::Vector3f& rel, std::size_t& index, float& range) const;
@@ -61,7 +70,15 @@ class BackgroundModel {
   float inv_cell_ = 0, min_el_ = 0;
   float forget_ = 0, min_static_ = 0;
   TimeNs t0_ = -1;
-  std::vector<Cell> cells_;
+  // Zeroed by calloc, so that the system hands out zero pages on first touch: the grid covers
+  // every world azimuth (the robot may turn), but only the directions the sensor has seen cost
+  // memory and time.
+  struct Free {
+    void operator()(Cell* c) const { std::free(c); }
+  };
+  std::unique_ptr<Cell[], Free> cells_;
+  std::size_t n_cells_ = 0;
+  void allocate();
 };
 
 }  // namespace mavtrack

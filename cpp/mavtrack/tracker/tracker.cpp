@@ -5,6 +5,11 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#include <xmmintrin.h>
+#endif
+
 #include "mavtrack/core/pose.hpp"
 
 namespace mavtrack {
@@ -19,6 +24,38 @@ constexpr double kGroundWindowS = 0.5;
 constexpr std::size_t kCompactAfter = 1 << 14;
 // Far from the search region the background model learns from one return in this many.
 constexpr unsigned kBackgroundStride = 32;
+// Returns the prefilter tests together (see insert_slice).
+constexpr std::size_t kBlock = 8;
+static_assert(kBackgroundStride > kBlock);
+
+// Whether any of the m <= kBlock returns at `b` lies within sqrt(r2) of `c` (sensor frame). NaN
+// coordinates are never within.
+bool any_within(const Point* b, std::size_t m, const Eigen::Vector3f& c, float r2) {
+#if defined(__SSE2__)
+  if (m == kBlock) {
+    // xyz is Point's first member and padding follows it: 16 bytes from it lie inside the Point.
+    static_assert(sizeof(Point) >= 16 && kBlock % 4 == 0);
+    const __m128 cx = _mm_set1_ps(c.x()), cy = _mm_set1_ps(c.y()), cz = _mm_set1_ps(c.z()), rr = _mm_set1_ps(r2);
+    __m128 hit = _mm_setzero_ps();
+    for (std::size_t k = 0; k < kBlock; k += 4) {
+      // One unaligned load per return (x, y, z and the padding), transposed so that each
+      // register holds one coordinate of four returns; the padding lane is dropped.
+      __m128 x = _mm_loadu_ps(b[k].xyz.data()), y = _mm_loadu_ps(b[k + 1].xyz.data());
+      __m128 z = _mm_loadu_ps(b[k + 2].xyz.data()), w = _mm_loadu_ps(b[k + 3].xyz.data());
+      _MM_TRANSPOSE4_PS(x, y, z, w);
+      x = _mm_sub_ps(x, cx);
+      y = _mm_sub_ps(y, cy);
+      z = _mm_sub_ps(z, cz);
+      const __m128 q2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z));
+      hit = _mm_or_ps(hit, _mm_cmplt_ps(q2, rr));
+    }
+    return _mm_movemask_ps(hit) != 0;
+  }
+#endif
+  bool hit = false;
+  for (std::size_t k = 0; k < m; ++k) hit |= (b[k].xyz - c).squaredNorm() < r2;
+  return hit;
+}
 // Change of track confidence per validation verdict.
 constexpr double kConfidenceStep = 0.25;
 
@@ -423,8 +460,8 @@ void Tracker::insert_slice(std::span<const Point> pts) {
   TimeNs last_t = last_point_t_;
   unsigned countdown = background_countdown_;
   const float csx = cs.x(), csy = cs.y(), csz = cs.z();
-  for (const Point& pt : pts) {
-    if (pt.t < last_t) continue;  // out of order: the windows before it are closed
+  const auto insert_one = [&](const Point& pt) {
+    if (pt.t < last_t) return;  // out of order: the windows before it are closed
     last_t = pt.t;
     const float qx = pt.xyz.x() - csx, qy = pt.xyz.y() - csy, qz = pt.xyz.z() - csz;
     const float q2 = qx * qx + qy * qy + qz * qz;
@@ -435,10 +472,10 @@ void Tracker::insert_slice(std::span<const Point> pts) {
       countdown = kBackgroundStride;
       sampled = true;
     }
-    if (!(q2 < learn2) && !(sampled && pt.xyz.allFinite())) continue;  // also rejects NaN and Inf
-    if (pt.is_no_return()) continue;
+    if (!(q2 < learn2) && !(sampled && pt.xyz.allFinite())) return;  // also rejects NaN and Inf
+    if (pt.is_no_return()) return;
     // The data sheet's blind zone: nothing nearer is a measurement of the MAV (or of anything).
-    if (pt.xyz.squaredNorm() < blind2) continue;
+    if (pt.xyz.squaredNorm() < blind2) return;
     Eigen::Vector3f pw;
     bool is_background = false, is_mixed = false;
     if (turning) {
@@ -451,23 +488,50 @@ void Tracker::insert_slice(std::span<const Point> pts) {
     if (background) {
       const Eigen::Vector3f rel = pw - of;
       if ((pw - cwf).squaredNorm() > excl2) background_.learn(rel, pt.t);
-      if (!(q2 < r2)) continue;
+      if (!(q2 < r2)) return;
       is_background = background_.is_background(rel, bg_noise);
       is_mixed = !is_background && background_.is_near_surface(rel);
     } else if (!(q2 < r2)) {
-      continue;
+      return;
     }
     const double dx = pw.x() - cw.x(), dy = pw.y() - cw.y();
     if (sample_ground && dx * dx + dy * dy >= in2 && pw.z() < sample_top) ground_.add(pt.t, pw.z());
-    if (pw.z() < ground_cut) continue;
+    if (pw.z() < ground_cut) return;
     if (pw.z() < coarse_top) {
       const double range = std::max(static_cast<double>((pw - of).norm()), 1e-3);
       const double sin_e = std::clamp(drop_z / range, 0.0, 1.0), cos_e = std::sqrt(1.0 - sin_e * sin_e);
       const double margin = std::max(config_.ground_margin_sigma * std::hypot(sr * sin_e, range * sa * cos_e), 0.01);
-      if (pw.z() < *ground + margin) continue;
+      if (pw.z() < *ground + margin) return;
     }
     buffer_.push_back({pw, pt.t, is_background, is_mixed});
-  }
+  };
+  // Almost every return is far from the MAV and does nothing but advance the time and the
+  // sampling countdown. Blocks of kBlock returns are tested together first; a block in time order
+  // with no return inside the learning radius is skipped with exactly the state the per-return
+  // path would leave (its sampled return, if any, still goes through that path). The block test
+  // is conservative (a slightly larger radius), so rounding never decides what the per-return
+  // test decides.
+  const float block2 = learn2 * (1.f + 1e-4f) + 1e-6f;
+  const auto insert_block = [&](const Point* b, std::size_t m) {
+    bool ordered = b[0].t >= last_t;
+    for (std::size_t k = 1; k < m; ++k) ordered &= b[k].t >= b[k - 1].t;
+    if (!ordered || any_within(b, m, cs, block2)) {
+      for (std::size_t k = 0; k < m; ++k) insert_one(b[k]);
+      return;
+    }
+    if (background && countdown <= m) {
+      const std::size_t s = countdown - 1;  // the block's sampled return (in order: it passes)
+      countdown = 1;
+      insert_one(b[s]);
+      countdown -= static_cast<unsigned>(m - 1 - s);
+    } else if (background) {
+      countdown -= static_cast<unsigned>(m);
+    }
+    last_t = b[m - 1].t;
+  };
+  const std::size_t full = pts.size() - pts.size() % kBlock;
+  for (std::size_t i = 0; i < full; i += kBlock) insert_block(pts.data() + i, kBlock);
+  if (full < pts.size()) insert_block(pts.data() + full, pts.size() - full);
   last_point_t_ = last_t;
   background_countdown_ = countdown;
 }

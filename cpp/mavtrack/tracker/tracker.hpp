@@ -62,6 +62,8 @@ class Tracker {
 
   const TrackerConfig& config() const { return config_; }
   const DensityModel& density() const { return density_; }
+  /// The static scene learned so far.
+  const BackgroundModel& background() const { return background_; }
   TrackStatus status() const { return status_; }
   /// Current local ground height estimate (world z), if any.
   std::optional<double> ground_height() const;
