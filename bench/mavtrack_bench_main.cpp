@@ -326,6 +326,8 @@ void cmd_run(const RunOptions& o) {
 
 void cmd_stream(const std::string& name, double seconds, bool sim_only, const std::string& kv) {
   const Workload w = make_workload(name, seconds);
+  // Growth within one process: the peak RSS once W1's length has been streamed, against the end.
+  const TimeNs first_part = s_to_ns(make_workload("W1", 0).scenario.duration);
   const double cpu0 = thread_cpu_s();
   auto source = open_stream(w, 100);
   std::optional<Tracker> tracker;
@@ -338,7 +340,9 @@ void cmd_stream(const std::string& name, double seconds, bool sim_only, const st
   source->next(c);  // the simulator's buffers have their size from the first chunk on
   const std::size_t live0 = g_live;
   g_peak = g_live;
+  std::optional<long> rss_first_kb;
   do {
+    if (!rss_first_kb && c.end() >= first_part) rss_first_kb = peak_rss_kb();
     points += static_cast<std::int64_t>(c.points.size());
     if (!tracker) continue;
     tracker->process(c.points);
@@ -350,16 +354,18 @@ void cmd_stream(const std::string& name, double seconds, bool sim_only, const st
   if (tracker) tracker->finish();
   const double heap_mb = static_cast<double>(g_peak - live0) / (1024.0 * 1024.0);
   const double cpu = thread_cpu_s() - cpu0;
-  fmt::print("| {} | {} | {:g} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.2f} | {:.3f} |\n", w.name,
+  const double rss_mb = static_cast<double>(peak_rss_kb()) / 1024.0;
+  const double rss_first_mb = static_cast<double>(rss_first_kb.value_or(peak_rss_kb())) / 1024.0;
+  fmt::print("| {} | {} | {:g} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.2f} | {:.3f} |\n", w.name,
              sim_only ? "simulator only" : "simulator + tracker", w.scenario.duration,
-             static_cast<double>(points) * 1e-6, cpu, w.scenario.duration / cpu,
-             static_cast<double>(peak_rss_kb()) / 1024.0, static_cast<double>(live0) / (1024.0 * 1024.0), heap_mb);
+             static_cast<double>(points) * 1e-6, cpu, w.scenario.duration / cpu, rss_first_mb, rss_mb,
+             static_cast<double>(live0) / (1024.0 * 1024.0), heap_mb);
   (void)estimates;
   if (!kv.empty()) {
     std::ofstream s(kv, std::ios::app);
     const char* what = sim_only ? "sim" : "tracker";
-    s << fmt::format("{}.{}_cpu_s={:.6g}\n{}.{}_rss_mb={:.6g}\n{}.{}_heap_mb={:.6g}\n", w.name, what, cpu, w.name, what,
-                     static_cast<double>(peak_rss_kb()) / 1024.0, w.name, what, heap_mb);
+    s << fmt::format("{}.{}_cpu_s={:.6g}\n{}.{}_rss_mb={:.6g}\n{}.{}_rss_first_mb={:.6g}\n{}.{}_heap_mb={:.6g}\n",
+                     w.name, what, cpu, w.name, what, rss_mb, w.name, what, rss_first_mb, w.name, what, heap_mb);
   }
 }
 

@@ -169,7 +169,10 @@ fi
   done
   m1=$(val W1.tracker_rss_mb) m3=$(val W3.tracker_rss_mb)
   goal "peak RSS <= 64 MB (W3, simulator + tracker)" "$(calc "%.1f MB" "$m3")" "$m3 <= 64"
-  goal "RSS flat in stream length (W3 vs W1 within 10 %, whole process)" \
+  f3=$(val W3.tracker_rss_first_mb)
+  goal "RSS flat in stream length (W3 after 600 s vs after its first 60 s, one process, within 10 %)" \
+    "$(calc "%.1f vs %.1f MB, %+.1f %%" "$m3, $f3, 100 * ($m3 / $f3 - 1)")" "$m3 <= 1.1 * $f3"
+  goal "RSS of a W3 process vs a W1 process within 10 % (the simulator's input grows with the flight)" \
     "$(calc "%.1f vs %.1f MB, %+.1f %%" "$m3, $m1, 100 * ($m3 / $m1 - 1)")" "$m3 <= 1.1 * $m1"
   h1=$(val W1.tracker_heap_mb) h3=$(val W3.tracker_heap_mb) g1=$(val W1.sim_heap_mb) g3=$(val W3.sim_heap_mb)
   goal "tracker memory flat in stream length (heap growth with the tracker minus without, W3 vs W1 within 10 %)" \
@@ -194,12 +197,13 @@ fi
   for w in W1 W2 W4; do cat "$out/$w.md"; done
   echo "### Peak memory (streamed from the simulator)"
   echo
-  echo "Peak RSS is the whole process's. Heap at start: live heap bytes (counted by the benchmark's"
-  echo "operator new) after the first chunk, i.e. the workload's scenario with its ground-truth flight and"
-  echo "the simulator; heap growth: the peak of live heap bytes above that while streaming."
+  echo "Peak RSS is the whole process's, after the first 60 s of the stream (W1's length) and at its"
+  echo "end. Heap at start: live heap bytes (counted by the benchmark's operator new) after the first"
+  echo "chunk, i.e. the workload's scenario with its ground-truth flight and the simulator; heap growth:"
+  echo "the peak of live heap bytes above that while streaming."
   echo
-  echo "| workload | run | sensor s | M points | CPU s | x real time | peak RSS (MB) | heap at start (MB) | heap growth (MB) |"
-  echo "|---|---|---:|---:|---:|---:|---:|---:|---:|"
+  echo "| workload | run | sensor s | M points | CPU s | x real time | peak RSS after 60 s (MB) | peak RSS (MB) | heap at start (MB) | heap growth (MB) |"
+  echo "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"
   cat "$stream"
   echo
   if [[ $have_cg == 1 ]]; then

@@ -117,6 +117,7 @@ ValidationResult TrajectoryValidator::validate(std::span<const StateSample> stat
   std::vector<SurfaceSample> surface;
   Eigen::Vector3d surface_size = Eigen::Vector3d::Constant(-1.0);
   std::vector<double> w;
+  std::vector<Eigen::Vector3d> patch_q, patch_los;  // per patch this step: position, line of sight
   // Each (patch, noise offset) moves by under a quarter voxel per step, so it mostly stays in the
   // voxel of the step before: its weight is summed locally and enters the hash map only when its
   // voxel changes.
@@ -155,16 +156,20 @@ ValidationResult TrajectoryValidator::validate(std::span<const StateSample> stat
     const Eigen::Matrix3d R = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     double wsum = 0;
     w.assign(surface.size(), 0.0);
+    patch_q.resize(surface.size());
+    patch_los.resize(surface.size());
     for (std::size_t i = 0; i < surface.size(); ++i) {
-      const Eigen::Vector3d q = c + R * surface[i].p;
-      const double facing = (R * surface[i].n).dot((sensor_origin - q).normalized());
+      const Eigen::Vector3d q = patch_q[i] = c + R * surface[i].p;
+      const Eigen::Vector3d to_sensor = (sensor_origin - q).normalized();
+      patch_los[i] = -to_sensor;  // exactly (q - sensor_origin).normalized()
+      const double facing = (R * surface[i].n).dot(to_sensor);
       if (facing > 0) wsum += (w[i] = surface[i].area * facing);  // projected area: visible side only
     }
     if (wsum <= 0) continue;
     for (std::size_t i = 0; i < surface.size(); ++i) {
       if (w[i] <= 0) continue;
-      const Eigen::Vector3d q = c + R * surface[i].p;
-      const Eigen::Vector3d los = (q - sensor_origin).normalized();
+      const Eigen::Vector3d& q = patch_q[i];
+      const Eigen::Vector3d& los = patch_los[i];
       const double n_i = count * w[i] / wsum;
       if (n_offsets == 1) {
         add(i, voxel_key(q, inv_voxel), n_i);
