@@ -25,6 +25,18 @@ TEST(BackgroundModel, StaticSurfaceBecomesBackgroundAfterMinStatic) {
   EXPECT_FALSE(bg.is_background(at(-20, 2, 8.0), 0.02f));
 }
 
+TEST(BackgroundModel, GapToTheSurfaceBehindWithinThePulseLength) {
+  BackgroundModel bg(BackgroundConfig{});
+  bg.learn(at(10, 2, 8.0), 0);
+  EXPECT_FLOAT_EQ(bg.gap_to_surface(at(10, 2, 7.8)), 0.f);  // the surface is not static yet
+  bg.learn(at(10, 2, 8.0), s_to_ns(1.2));
+  EXPECT_NEAR(bg.gap_to_surface(at(10, 2, 7.8)), 0.2f, 1e-4f);  // may be an echo mixed with it
+  EXPECT_NEAR(bg.gap_to_surface(at(10, 2, 7.6)), 0.4f, 1e-4f);
+  EXPECT_FLOAT_EQ(bg.gap_to_surface(at(10, 2, 7.5)), 0.f);   // beyond the pulse length (0.45 m)
+  EXPECT_FLOAT_EQ(bg.gap_to_surface(at(10, 2, 8.05)), 0.f);  // behind it
+  EXPECT_FLOAT_EQ(bg.gap_to_surface(at(-20, 2, 7.8)), 0.f);  // nothing learned there
+}
+
 TEST(BackgroundModel, EdgeCellHoldsTwoSurfacesAndAPassingObjectIsIgnored) {
   BackgroundModel bg(BackgroundConfig{});
   // A column edge: the cell sees the column at 4 m and the wall behind at 14 m, alternately.

@@ -394,10 +394,13 @@ TEST(Tracker, BackgroundModelKeepsTheTrackAlongAWallAtThirtyCentimetres) {
   const FlightRun without = fly(sc, off, chunks);
   report("wall 0.3 m, background", with);
   report("wall 0.3 m, none", without);
-  // The mixed returns between the MAV and the wall are foreground and still pull the estimate at
-  // times (docs/TRACKER.md, known limitations): persistence, not the largest error, is asserted.
-  EXPECT_GT(with.metrics.persistence, 0.9);
   EXPECT_GT(with.metrics.persistence, without.metrics.persistence + 0.3);
+  // The returns mixed with the wall are foreground; moved to the middle of the depths the MAV can
+  // have behind them, they no longer pull the track towards the wall (left where they are: 8.6 cm
+  // RMSE, largest error 0.30 m in this flight).
+  EXPECT_GT(with.metrics.persistence, 0.99);
+  EXPECT_LT(with.metrics.ate_rmse_m, 0.065);
+  EXPECT_LT(with.metrics.max_error_m, 0.22);
 }
 
 TEST(Tracker, ReturnsOutOfTimeOrderAreDroppedAsIfNeverSent) {

@@ -93,14 +93,17 @@ bool BackgroundModel::is_background(const Eigen::Vector3f& rel, float noise) con
   return false;
 }
 
-bool BackgroundModel::is_near_surface(const Eigen::Vector3f& rel) const {
+float BackgroundModel::gap_to_surface(const Eigen::Vector3f& rel) const {
   std::size_t i = 0;
   float range = 0;
-  if (!locate(rel, i, range)) return false;
+  if (!locate(rel, i, range)) return 0;
   const auto depth = static_cast<float>(config_.mixed_depth);
+  float gap = 0;
   for (const Surface& s : cells_[i].s)
-    if (s.range > 0 && s.seen - s.first >= min_static_ && s.range > range && s.range - range < depth) return true;
-  return false;
+    if (s.range > 0 && s.seen - s.first >= min_static_ && s.range > range && s.range - range < depth &&
+        (gap == 0 || s.range - range < gap))
+      gap = s.range - range;
+  return gap;
 }
 
 }  // namespace mavtrack

@@ -39,8 +39,8 @@ class BackgroundModel {
   /// True when `rel` lies at the learned surface of its direction, within range_tolerance +
   /// `noise` (m).
   bool is_background(const Eigen::Vector3f& rel, float noise) const;
-  /// True when `rel` lies in front of a learned surface by less than mixed_depth.
-  bool is_near_surface(const Eigen::Vector3f& rel) const;
+  /// How far in front of a learned surface `rel` lies, when by less than mixed_depth; else 0.
+  float gap_to_surface(const Eigen::Vector3f& rel) const;
   void clear();
   /// The same surfaces learned (at the same times) in every cell.
   friend bool operator==(const BackgroundModel& a, const BackgroundModel& b) {

@@ -453,6 +453,10 @@ void Tracker::insert_slice(std::span<const Point> pts) {
   const double excl = 0.5 * config_.target_size.norm() + config_.background.exclusion;
   const float excl2 = static_cast<float>(excl * excl);
   const float bg_noise = static_cast<float>(3.0 * point_sigma(cs.norm()));
+  const auto mixed_depth = static_cast<float>(config_.background.mixed_depth);
+  const auto mixed_above =
+      static_cast<float>((ground ? *ground : config_.ground_z.value_or(-std::numeric_limits<double>::infinity())) +
+                         config_.target_size.z() + ground_margin_);
   const Eigen::Vector3f cwf = cw.cast<float>();
   any_point_ = true;
   // The loop's state lives in locals (registers) and is written back after it: this loop runs
@@ -490,7 +494,15 @@ void Tracker::insert_slice(std::span<const Point> pts) {
       if ((pw - cwf).squaredNorm() > excl2) background_.learn(rel, pt.t);
       if (!(q2 < r2)) return;
       is_background = background_.is_background(rel, bg_noise);
-      is_mixed = !is_background && background_.is_near_surface(rel);
+      const float gap = is_background ? 0.f : background_.gap_to_surface(rel);
+      is_mixed = gap > 0;
+      // A mixed echo lies between the MAV and a surface behind it, and the MAV lies within a pulse
+      // length of that surface: the MAV's near side is in [surface - pulse length, this return],
+      // and the return moves to the middle of that interval along its ray. Not for the ground:
+      // a ground cell seen at grazing incidence spans metres of range (its learned range is no
+      // surface position), and the ground model handles the ground under the MAV.
+      if (is_mixed && pw.z() + gap * rel.z() / rel.norm() > mixed_above)
+        pw -= (0.5f * (mixed_depth - gap) / rel.norm()) * rel;
     } else if (!(q2 < r2)) {
       return;
     }
