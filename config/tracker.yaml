@@ -85,6 +85,7 @@ background:                      # static-scene model: walls, columns and floor 
   min_static_s: 1.0              # a surface is background once seen over this long
   range_tolerance: 0.08          # m, plus 3 sigma of point noise
   mixed_depth: 0.45              # m: pulse length; returns this close in front of a surface may be mixed with it
+  mixed_correction: true         # such a return moves to the middle of the depths the MAV can have (not for the ground)
 
 acquisition:                     # automatic start (--init auto): a moving object of the MAV's size
   window_s: 0.1                  # clustering window

@@ -67,6 +67,7 @@ TEST(TrackerConfigYaml, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(f.background.min_static_s, d.background.min_static_s);
   EXPECT_EQ(f.background.range_tolerance, d.background.range_tolerance);
   EXPECT_EQ(f.background.mixed_depth, d.background.mixed_depth);
+  EXPECT_EQ(f.background.mixed_correction, d.background.mixed_correction);
   EXPECT_EQ(f.acquisition.window_s, d.acquisition.window_s);
   EXPECT_EQ(f.acquisition.max_range, d.acquisition.max_range);
   EXPECT_EQ(f.acquisition.min_points, d.acquisition.min_points);

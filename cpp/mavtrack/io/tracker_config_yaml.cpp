@@ -178,7 +178,7 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
           } else if (key == "background") {
             r.map(n, path,
                   {"enabled", "cell_deg", "min_el_deg", "max_el_deg", "learn_margin", "exclusion", "forget_s",
-                   "min_static_s", "range_tolerance", "mixed_depth"},
+                   "min_static_s", "range_tolerance", "mixed_depth", "mixed_correction"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
                     auto& b = c.background;
                     if (k == "enabled") b.enabled = r.boolean(v, p);
@@ -191,6 +191,7 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                     if (k == "min_static_s") b.min_static_s = r.non_negative(v, p);
                     if (k == "range_tolerance") b.range_tolerance = r.non_negative(v, p);
                     if (k == "mixed_depth") b.mixed_depth = r.non_negative(v, p);
+                    if (k == "mixed_correction") b.mixed_correction = r.boolean(v, p);
                   });
           } else if (key == "acquisition") {
             r.map(n, path,

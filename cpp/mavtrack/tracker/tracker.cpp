@@ -501,7 +501,7 @@ void Tracker::insert_slice(std::span<const Point> pts) {
       // and the return moves to the middle of that interval along its ray. Not for the ground:
       // a ground cell seen at grazing incidence spans metres of range (its learned range is no
       // surface position), and the ground model handles the ground under the MAV.
-      if (is_mixed && pw.z() + gap * rel.z() / rel.norm() > mixed_above)
+      if (is_mixed && config_.background.mixed_correction && pw.z() + gap * rel.z() / rel.norm() > mixed_above)
         pw -= (0.5f * (mixed_depth - gap) / rel.norm()) * rel;
     } else if (!(q2 < r2)) {
       return;
