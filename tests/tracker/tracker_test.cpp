@@ -264,6 +264,33 @@ TEST(Tracker, LostAndReacquiredAfterAnOcclusion) {
 
 // Sharp reversals far above the ground: the MAV's own points, trailing a lagging prediction,
 // must never be taken for the ground (which would then remove the MAV).
+TEST(Tracker, ThreeSecondGapDeclaredLostThenReacquiredWithinHalfASecond) {
+  // The MAV is missed for 3 s (the longest gap the tracker is built for) while it flies on: the
+  // loss must be declared, no position far from the MAV reported as tracked meanwhile, and the
+  // MAV re-acquired within 0.5 s of reappearing.
+  const Scenario sc = make_scenario(make_line({3, -3, 0}, {4, 4, 0.5}, 1.2, 0.0));
+  auto chunks = record(sc);
+  const TimeNs from = s_to_ns(1.0), to = s_to_ns(4.0);
+  for (PointChunk& c : chunks)
+    for (Point& p : c.points)
+      if (p.t >= from && p.t < to) p.xyz.setZero();
+  const FlightRun r = fly(sc, TrackerConfig{}, chunks);
+  bool lost = false;
+  double reacquired = -1;
+  for (const Estimate& e : r.estimates) {
+    const double err = (e.p - sc.target.trajectory.position(ns_to_s(e.t))).norm();
+    if (e.t >= from && e.t < to && e.status != TrackStatus::lost) {
+      EXPECT_LT(err, 0.3) << "a position reported during the gap at t = " << ns_to_s(e.t);
+    }
+    lost = lost || (e.t < to && e.status == TrackStatus::lost);
+    if (lost && reacquired < 0 && e.t > to && e.status == TrackStatus::tracking && err < 0.3) reacquired = ns_to_s(e.t);
+  }
+  EXPECT_TRUE(lost);
+  ASSERT_GT(reacquired, 0);
+  std::printf("3 s gap: reacquired %.2f s after the MAV reappeared\n", reacquired - ns_to_s(to));
+  EXPECT_LT(reacquired - ns_to_s(to), 0.5);
+}
+
 TEST(Tracker, ReversalsAboveTheGroundKeepTheGroundBelow) {
   const Scenario sc = make_scenario(make_waypoints({{4, -1, 0.8}, {4, 1, 0.8}, {4, -1, 0.8}, {4, 1, 0.8}}, {2.5}, 4.0));
   const FlightRun r = fly(sc, TrackerConfig{});
