@@ -464,19 +464,8 @@ void Tracker::insert_slice(std::span<const Point> pts) {
   TimeNs last_t = last_point_t_;
   unsigned countdown = background_countdown_;
   const float csx = cs.x(), csy = cs.y(), csz = cs.z();
-  const auto insert_one = [&](const Point& pt) {
-    if (pt.t < last_t) return;  // out of order: the windows before it are closed
-    last_t = pt.t;
-    const float qx = pt.xyz.x() - csx, qy = pt.xyz.y() - csy, qz = pt.xyz.z() - csz;
-    const float q2 = qx * qx + qy * qy + qz * qz;
-    // Beyond the margin the background still learns from every kBackgroundStride-th return, so
-    // that a column far from the MAV is known by the time a lost track's search reaches it.
-    bool sampled = false;
-    if (background && --countdown == 0) {
-      countdown = kBackgroundStride;
-      sampled = true;
-    }
-    if (!(q2 < learn2) && !(sampled && pt.xyz.allFinite())) return;  // also rejects NaN and Inf
+  // A return within the learning radius, or sampled for the background beyond it.
+  const auto insert_admitted = [&](const Point& pt, float q2) {
     if (pt.is_no_return()) return;
     // The data sheet's blind zone: nothing nearer is a measurement of the MAV (or of anything).
     if (pt.xyz.squaredNorm() < blind2) return;
@@ -516,6 +505,21 @@ void Tracker::insert_slice(std::span<const Point> pts) {
       if (pw.z() < *ground + margin) return;
     }
     buffer_.push_back({pw, pt.t, is_background, is_mixed});
+  };
+  const auto insert_one = [&](const Point& pt) {
+    if (pt.t < last_t) return;  // out of order: the windows before it are closed
+    last_t = pt.t;
+    const float qx = pt.xyz.x() - csx, qy = pt.xyz.y() - csy, qz = pt.xyz.z() - csz;
+    const float q2 = qx * qx + qy * qy + qz * qz;
+    // Beyond the margin the background still learns from every kBackgroundStride-th return, so
+    // that a column far from the MAV is known by the time a lost track's search reaches it.
+    bool sampled = false;
+    if (background && --countdown == 0) {
+      countdown = kBackgroundStride;
+      sampled = true;
+    }
+    if (!(q2 < learn2) && !(sampled && pt.xyz.allFinite())) return;  // also rejects NaN and Inf
+    insert_admitted(pt, q2);
   };
   // Almost every return is far from the MAV and does nothing but advance the time and the
   // sampling countdown. Blocks of kBlock returns are tested together first; a block in time order
