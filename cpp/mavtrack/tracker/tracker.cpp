@@ -438,10 +438,16 @@ void Tracker::insert_slice(std::span<const Point> pts) {
   // its points more z noise than at the MAV: below `coarse_top` the margin is computed for the
   // point's own ray.
   const double sr = config_.range_noise.value_or(spec_->range_noise), sa = deg_to_rad(spec_->angular_noise_deg);
-  const double coarse_top =
-      std::isfinite(ground_cut)
-          ? *ground + std::max(config_.ground_margin_sigma * std::hypot(sr, sa * (cs.norm() + r)), ground_margin_)
-          : ground_cut;
+  // Computed at the first return that needs it: most slices have none in the search region.
+  std::optional<double> coarse_top_value;
+  const auto coarse_top = [&] {
+    if (!coarse_top_value)
+      coarse_top_value =
+          std::isfinite(ground_cut)
+              ? *ground + std::max(config_.ground_margin_sigma * std::hypot(sr, sa * (cs.norm() + r)), ground_margin_)
+              : ground_cut;
+    return *coarse_top_value;
+  };
   const double drop_z = origin.z() - (ground ? *ground : 0.0);
   const float blind2 = static_cast<float>(spec_->min_range * spec_->min_range);
   // The static-scene model learns from a margin around the search region too, so that a wall is
@@ -498,7 +504,7 @@ void Tracker::insert_slice(std::span<const Point> pts) {
     const double dx = pw.x() - cw.x(), dy = pw.y() - cw.y();
     if (sample_ground && dx * dx + dy * dy >= in2 && pw.z() < sample_top) ground_.add(pt.t, pw.z());
     if (pw.z() < ground_cut) return;
-    if (pw.z() < coarse_top) {
+    if (pw.z() < coarse_top()) {
       const double range = std::max(static_cast<double>((pw - of).norm()), 1e-3);
       const double sin_e = std::clamp(drop_z / range, 0.0, 1.0), cos_e = std::sqrt(1.0 - sin_e * sin_e);
       const double margin = std::max(config_.ground_margin_sigma * std::hypot(sr * sin_e, range * sa * cos_e), 0.01);
