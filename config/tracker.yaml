@@ -79,7 +79,7 @@ background:                      # static-scene model: walls, columns and floor 
   cell_deg: 0.25                 # world azimuth x elevation grid resolution
   min_el_deg: -60.0
   max_el_deg: 60.0
-  learn_margin: 1.5              # m around the search region learned from every return (1 in 32 beyond)
+  learn_margin: 2.5              # m around the search region learned from every return (1 in 32 beyond)
   exclusion: 0.1                 # m beyond the MAV's half diagonal around the track: never learned
   forget_s: 5.0                  # a surface unseen this long gives way to a nearer one
   min_static_s: 1.0              # a surface is background once seen over this long

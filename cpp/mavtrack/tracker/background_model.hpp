@@ -18,9 +18,11 @@ struct BackgroundConfig {
   double cell_deg = 0.25;     ///< grid resolution: about a third of a Tello at 8 m
   double min_el_deg = -60.0;  ///< elevation range covered (world frame, from the sensor)
   double max_el_deg = 60.0;
-  double learn_margin = 1.5;  ///< learned around the search region out to this far (m)
-  double exclusion = 0.1;     ///< not learned within the MAV's half diagonal plus this of the track (m)
-  double forget_s = 5.0;      ///< a surface not seen again for this long gives way to a nearer one
+  /// Learned around the search region out to this far (m): a coasting search region grows by
+  /// 0.5 max_accel t^2, 2.5 m in the first min_static_s, and a wall it reaches must be known.
+  double learn_margin = 2.5;
+  double exclusion = 0.1;  ///< not learned within the MAV's half diagonal plus this of the track (m)
+  double forget_s = 5.0;   ///< a surface not seen again for this long gives way to a nearer one
   /// A surface is background once returns have reached it over this long: a MAV passing through a
   /// cell leaves it within a fraction of a second, a wall stays.
   double min_static_s = 1.0;
