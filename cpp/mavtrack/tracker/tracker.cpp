@@ -56,6 +56,7 @@ bool any_within(const Point* b, std::size_t m, const Eigen::Vector3f& c, float r
   for (std::size_t k = 0; k < m; ++k) hit |= (b[k].xyz - c).squaredNorm() < r2;
   return hit;
 }
+
 // Change of track confidence per validation verdict.
 constexpr double kConfidenceStep = 0.25;
 
