@@ -30,8 +30,8 @@ struct BackgroundConfig {
   /// Pulse length of the sensor (m; Livox: ~0.45): echoes nearer each other than this merge, so a
   /// return this close in front of a learned surface may be a mix of the MAV and the surface.
   double mixed_depth = 0.45;
-  /// Moves a possibly mixed return (not of the ground) to the middle of the depths the MAV can
-  /// have behind it: between the surface minus mixed_depth and the return.
+  /// Moves a possibly mixed return (with a surface other than the ground behind it) to the middle
+  /// of the depths the MAV can have: between that surface minus mixed_depth and the return.
   bool mixed_correction = true;
 };
 
