@@ -367,7 +367,8 @@ Section adversity(const Context& ctx) {
   Section s{"adversity", "Walls, occlusion, distractors and take-off", "", {}, {}, {}};
   s.text =
       "Scenarios built to break a tracker (config/scenarios/adversity): a Tello 0.3 m from a wall and brushing past a "
-      "column, hidden behind a column for ~2.5 s, walking people and a larger drone crossing near it, and a take-off "
+      "column (with variants: 0.18 m and 0.4 m from the wall, a dark wall, an Avia), hidden behind a column for ~2.5 "
+      "s, walking people and a larger drone crossing near it, and a take-off "
       "from the ground. Each is run from the true start state (given) and with the automatic start (auto: no "
       "position given, the MAV searched for). False track: ground-truth time during which a fresh, non-lost track "
       "claimed a position more than 0.3 m from the MAV. First lock: the first time on target.";
