@@ -44,6 +44,13 @@ std::vector<PointChunk> record(const Scenario& sc) {
   return chunks;
 }
 
+// The MAV (and everything else) unseen in [from, to): every return there becomes a no-return.
+void hide(std::vector<PointChunk>& chunks, TimeNs from, TimeNs to) {
+  for (PointChunk& c : chunks)
+    for (Point& p : c.points)
+      if (p.t >= from && p.t < to) p.xyz.setZero();
+}
+
 FlightRun fly(const Scenario& sc, const TrackerConfig& cfg, const std::vector<PointChunk>& chunks) {
   Tracker tracker(cfg);
   const Trajectory& gt = sc.target.trajectory;
@@ -242,9 +249,7 @@ TEST(Tracker, LostAndReacquiredAfterAnOcclusion) {
   const Scenario sc = make_scenario(make_line({3, -1.5, 0}, {4, 3, 0}, 1.5, 0.0));
   auto chunks = record(sc);
   const TimeNs from = s_to_ns(1.0), to = s_to_ns(2.5);
-  for (PointChunk& c : chunks)
-    for (Point& p : c.points)
-      if (p.t >= from && p.t < to) p.xyz.setZero();
+  hide(chunks, from, to);
   const FlightRun r = fly(sc, TrackerConfig{}, chunks);
   bool coasted = false, lost = false;
   for (const Estimate& e : r.estimates) {
@@ -271,9 +276,7 @@ TEST(Tracker, ThreeSecondGapDeclaredLostThenReacquiredWithinHalfASecond) {
   const Scenario sc = make_scenario(make_line({3, -3, 0}, {4, 4, 0.5}, 1.2, 0.0));
   auto chunks = record(sc);
   const TimeNs from = s_to_ns(1.0), to = s_to_ns(4.0);
-  for (PointChunk& c : chunks)
-    for (Point& p : c.points)
-      if (p.t >= from && p.t < to) p.xyz.setZero();
+  hide(chunks, from, to);
   const FlightRun r = fly(sc, TrackerConfig{}, chunks);
   bool lost = false;
   double reacquired = -1;
@@ -309,9 +312,7 @@ TEST(Tracker, ReacquiredAfterATwoSecondOcclusionWithATurn) {
   const Scenario sc = make_scenario(make_waypoints({{3, -2, 0}, {4, 0, 0}, {3, 1.5, 0.3}, {2.5, 1.5, 0.3}}, {1.5}));
   auto chunks = record(sc);
   const TimeNs from = s_to_ns(1.0), to = s_to_ns(3.0);
-  for (PointChunk& c : chunks)
-    for (Point& p : c.points)
-      if (p.t >= from && p.t < to) p.xyz.setZero();
+  hide(chunks, from, to);
   const FlightRun r = fly(sc, TrackerConfig{}, chunks);
   bool lost = false;
   double reacquired = -1;
