@@ -42,6 +42,9 @@ void add_eval(CLI::App& app) {
     const EvalResult r = evaluate(scenario, cfg, opt);
     progress.done();
     nlohmann::json j = metrics_json(r.metrics, r.stats, r.validated_fraction);
+    j["returns_on_mav"] = r.return_bound.returns;
+    j["longest_return_gap_s"] = r.return_bound.longest_gap_s;
+    j["oracle_persistence"] = r.return_bound.oracle_persistence;
     j["scenario"] = args->scenario;
     j["mode"] = args->mode;
     j["init"] = args->init;

@@ -53,6 +53,7 @@ struct Row {
   std::string flight, sensor, mode;
   Metrics metrics;
   double validated = 0;
+  ReturnBound bound;
   std::vector<double> t, error;  ///< position error over time (NaN while lost)
 };
 
@@ -83,6 +84,7 @@ std::vector<Row> run_jobs(const std::vector<Job>& jobs, const Context& ctx) {
     row.mode = jobs[i].mode;
     row.metrics = r.metrics;
     row.validated = r.validated_fraction;
+    row.bound = r.return_bound;
     double next = 0;
     for (const Estimate& e : r.estimates) {
       const double t = ns_to_s(e.t);
@@ -103,15 +105,20 @@ std::vector<Row> run_jobs(const std::vector<Job>& jobs, const Context& ctx) {
 /// The metrics table of evaluation rows, also written as NAME.csv.
 Table metrics_table(const std::vector<Row>& rows, const fs::path& csv_path) {
   std::ofstream csv(csv_path);
-  csv << "flight,sensor,mode,ate_rmse_m,max_error_m,persistence,track_losses,validated_fraction,gt_duration_s\n";
-  Table t{{"flight", "sensor", "mode", "ATE RMSE (cm)", "max error (cm)", "persistence", "losses", "validated"}, {}};
+  csv << "flight,sensor,mode,ate_rmse_m,max_error_m,persistence,track_losses,validated_fraction,gt_duration_s,"
+         "oracle_persistence,longest_return_gap_s\n";
+  Table t{{"flight", "sensor", "mode", "ATE RMSE (cm)", "max error (cm)", "persistence", "losses", "validated",
+           "oracle persistence", "longest gap (s)"},
+          {}};
   for (const Row& r : rows) {
     const Metrics& m = r.metrics;
-    csv << fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{},{:.3f},{:.2f}\n", r.flight, r.sensor, r.mode, m.ate_rmse_m,
-                       m.max_error_m, m.persistence, m.track_losses, r.validated, m.gt_duration_s);
+    csv << fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{},{:.3f},{:.2f},{:.4f},{:.2f}\n", r.flight, r.sensor, r.mode,
+                       m.ate_rmse_m, m.max_error_m, m.persistence, m.track_losses, r.validated, m.gt_duration_s,
+                       r.bound.oracle_persistence, r.bound.longest_gap_s);
     t.rows.push_back({r.flight, r.sensor, r.mode, fmt::format("{:.1f}", 100 * m.ate_rmse_m),
                       fmt::format("{:.1f}", 100 * m.max_error_m), fmt::format("{:.3f}", m.persistence),
-                      std::to_string(m.track_losses), fmt::format("{:.2f}", r.validated)});
+                      std::to_string(m.track_losses), fmt::format("{:.2f}", r.validated),
+                      fmt::format("{:.3f}", r.bound.oracle_persistence), fmt::format("{:.2f}", r.bound.longest_gap_s)});
   }
   if (!csv.flush()) throw InputError(fmt::format("{}: cannot write", csv_path.string()));
   return t;
@@ -335,24 +342,28 @@ Section real_flights(const Context& ctx) {
       "The eight motion-capture flights of the shared data (DJI Tello, Autel EVO-class and Holybro X500-class "
       "drones) replayed in the simulator for a Livox Avia at the dataset's lidar position, a Horizon beside the "
       "flight area (turning to keep the MAV in view) and a Mid-360 inside it (config/scenarios/real). Ground-truth "
-      "gaps of the motion capture are excluded from the metrics.";
+      "gaps of the motion capture are excluded from the metrics. The oracle persistence is what the scan pattern "
+      "allows: an oracle that knows the true position and velocity at every return on the MAV and extrapolates them "
+      "at constant velocity until the next one (the longest gap is the longest time without such a return).";
   std::map<std::string, std::vector<const Row*>> by_sensor;
   for (const Row& r : rows) by_sensor[r.sensor].push_back(&r);
   Table summary{{"sensor", "flights", "mean ATE RMSE (cm)", "worst ATE RMSE (cm)", "worst persistence",
-                 "flights with persistence >= 0.99 and RMSE <= 5 cm"},
+                 "flights with persistence >= 0.99 and RMSE <= 5 cm", "flights with oracle persistence >= 0.99"},
                 {}};
   for (const auto& [sensor, list] : by_sensor) {
     double sum = 0, worst = 0, worst_p = 1;
-    int good = 0;
+    int good = 0, reachable = 0;
     for (const Row* r : list) {
       sum += r->metrics.ate_rmse_m;
       worst = std::max(worst, r->metrics.ate_rmse_m);
       worst_p = std::min(worst_p, r->metrics.persistence);
       good += r->metrics.persistence >= 0.99 && r->metrics.ate_rmse_m <= 0.05;
+      reachable += r->bound.oracle_persistence >= 0.99;
     }
     summary.rows.push_back({sensor, std::to_string(list.size()), fmt::format("{:.1f}", 100 * sum / list.size()),
                             fmt::format("{:.1f}", 100 * worst), fmt::format("{:.3f}", worst_p),
-                            fmt::format("{} of {}", good, list.size())});
+                            fmt::format("{} of {}", good, list.size()),
+                            fmt::format("{} of {}", reachable, list.size())});
   }
   s.tables = {summary, metrics_table(rows, ctx.out / "real_flights.csv")};
   return s;

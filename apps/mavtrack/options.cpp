@@ -123,6 +123,9 @@ void print_eval_table(const EvalResult& r, double duration_s) {
   fmt::print("  estimates           HF {:.1f} Hz, MF {:.1f} Hz\n", per_stream[0] / duration_s,
              per_stream[1] / duration_s);
   fmt::print("  LF validation       {}/{} windows passed\n", valid, r.validations.size());
+  const ReturnBound& b = r.return_bound;
+  fmt::print("  returns on the MAV  {}  (longest gap {:.2f} s; constant-velocity oracle persistence {:.3f})\n",
+             b.returns, b.longest_gap_s, b.oracle_persistence);
   fmt::print("  points processed    {}  in {:.2f} s of tracker time ({:.1f} M points/s)\n", r.stats.points_processed,
              r.stats.processing_s,
              r.stats.processing_s > 0 ? 1e-6 * r.stats.points_processed / r.stats.processing_s : 0.0);

@@ -55,3 +55,28 @@ TEST(Metrics, FalseTrackTimeCountsConfidentWrongPositions) {
   EXPECT_NEAR(m.false_track_s, 2.0, 0.06);
   EXPECT_NEAR(m.persistence, 0.8, 0.01);
 }
+
+TEST(Metrics, ReturnBoundExtrapolatesTheTrueStateBetweenReturns) {
+  // On a straight line a constant-velocity oracle never leaves the MAV, however long the gap.
+  const Trajectory line = make_line({0, 0, 1}, {10, 0, 1}, 1.0, 10.0);
+  std::vector<double> times;
+  for (double t = 0; t < 10; t += 0.1)
+    if (t < 4 || t > 7) times.push_back(t);
+  const ReturnBound l = score_returns(times, line, 0, 10);
+  EXPECT_EQ(l.returns, static_cast<std::int64_t>(times.size()));
+  EXPECT_NEAR(l.oracle_persistence, 1.0, 1e-9);
+  EXPECT_NEAR(l.longest_gap_s, 3.2, 0.02);  // 3.9 s to 7.1 s
+  // On a circle (2 m radius, 2 m/s: 2 m/s^2 inwards) the extrapolation leaves the 0.3 m match
+  // distance after about sqrt(2 * 0.3 / 2) = 0.55 s without a return.
+  const Trajectory circle = make_circle({0, 0, 1}, 2.0, 2.0, 1.0);
+  const double T = circle.end() - circle.start();
+  times.clear();
+  for (double t = 0; t < T; t += 0.05)
+    if (t < 2 || t > 4) times.push_back(t);
+  const ReturnBound c = score_returns(times, circle, 0, T);
+  EXPECT_NEAR(c.longest_gap_s, 2.1, 0.02);
+  EXPECT_NEAR((1.0 - c.oracle_persistence) * T, 2.1 - 0.55, 0.1);
+  // Before the first return the oracle holds the true start state, which on the circle lasts
+  // about 0.55 s.
+  EXPECT_NEAR(score_returns({}, circle, 0, T).oracle_persistence * T, 0.55, 0.05);
+}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace mavtrack {
 
@@ -53,6 +54,32 @@ Metrics score_track(const std::vector<TrackSample>& track, const Trajectory& tru
   m.persistence = total > 0 ? static_cast<double>(on) / total : 0.0;
   m.false_track_s = wrong * opt.grid_step;
   return m;
+}
+
+ReturnBound score_returns(const std::vector<double>& return_times, const Trajectory& truth, double t_begin,
+                          double t_end, const MetricsOptions& options) {
+  ReturnBound b;
+  b.returns = static_cast<std::int64_t>(return_times.size());
+  std::vector<TrackSample> oracle;
+  oracle.reserve(return_times.size() + 1);
+  // It starts where the tracker starts: at the true start state.
+  if (truth.available(t_begin))
+    oracle.push_back({s_to_ns(t_begin), truth.position(t_begin), truth.velocity(t_begin), false});
+  for (const double t : return_times)
+    if (truth.available(t)) oracle.push_back({s_to_ns(t), truth.position(t), truth.velocity(t), false});
+  MetricsOptions unlimited = options;
+  unlimited.max_staleness = std::numeric_limits<double>::infinity();
+  b.oracle_persistence = score_track(oracle, truth, t_begin, t_end, unlimited).persistence;
+  // Longest time since the last return, over the scored ground-truth time only.
+  std::size_t j = 0;
+  double last = t_begin, age = 0;
+  for (double t = t_begin; t <= t_end + 1e-9; t += options.grid_step) {
+    while (j < return_times.size() && return_times[j] <= t) last = return_times[j++];
+    if (!truth.available(t)) continue;
+    age = std::max(age, t - last);
+  }
+  b.longest_gap_s = age;
+  return b;
 }
 
 }  // namespace mavtrack

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "mavtrack/core/point.hpp"
@@ -36,6 +37,24 @@ struct Metrics {
   /// a false position (following clutter or a distractor, or coasting through an occlusion).
   double false_track_s = 0;
 };
+
+/// What the sensor delivered on the MAV, whatever tracks it.
+struct ReturnBound {
+  std::int64_t returns = 0;  ///< returns on the MAV
+  /// Longest time (s) since the last return on the MAV, over the scored ground-truth times.
+  double longest_gap_s = 0;
+  /// Persistence of an oracle that starts at the true state, knows the true position and velocity
+  /// at each return on the MAV and extrapolates them at constant velocity until the next one (no
+  /// staleness limit). A tracker holds at best the true state after a return and predicts with a
+  /// motion model in between, so this is what the scan pattern leaves a constant-velocity tracker
+  /// to reach; a tracker exceeds it only where a smoothed velocity happens to extrapolate better
+  /// than the true one.
+  double oracle_persistence = 0;
+};
+
+/// The return bound of the times (s, ascending) of the returns on the MAV over [t_begin, t_end].
+ReturnBound score_returns(const std::vector<double>& return_times, const Trajectory& truth, double t_begin,
+                          double t_end, const MetricsOptions& options = {});
 
 /// Scores `track` (time-ordered) against `truth` over [t_begin, t_end] seconds.
 Metrics score_track(const std::vector<TrackSample>& track, const Trajectory& truth, double t_begin, double t_end,

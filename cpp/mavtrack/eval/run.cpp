@@ -1,6 +1,7 @@
 #include "mavtrack/eval/run.hpp"
 
 #include <chrono>
+#include <cmath>
 
 #include "mavtrack/sim/simulator.hpp"
 
@@ -89,10 +90,29 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
   sink.validation = [&](const ValidationResult& v) { result.validations.push_back(v); };
   sink.decision = [&](const IntegrationDecision& d) { result.decisions.push_back(d); };
   sink.progress = options.progress;
+  // Returns on the MAV: within its half diagonal plus 3 sigma of range noise of the true
+  // position. The robot only turns about the sensor, so a return's range from the sensor rules
+  // out most returns before any transform.
+  const double noise = scenario.sensor.range_noise.value_or(sensor_spec(scenario.sensor.model).range_noise);
+  const double on_mav = 0.5 * scenario.target.shape.extents().norm() + 3.0 * noise;
+  const Eigen::Vector3d sensor_origin = scenario.sensor.pose.position;
+  std::vector<double> returns_on_mav;
+  auto collect_returns = [&](const PointChunk& chunk) {
+    const double tm = ns_to_s(chunk.begin() + (chunk.end() - chunk.begin()) / 2);
+    const double range = (truth.position(tm) - sensor_origin).norm();
+    const double slack = on_mav + 10.0 * ns_to_s(chunk.end() - chunk.begin()) + 0.01;  // 10 m/s over the chunk
+    for (const Point& p : chunk.points) {
+      if (p.is_no_return() || std::abs(p.xyz.cast<double>().norm() - range) > slack) continue;
+      const double t = ns_to_s(p.t);
+      if ((sim.sensor_to_world(p.t) * p.xyz.cast<double>() - truth.position(t)).norm() <= on_mav)
+        returns_on_mav.push_back(t);
+    }
+  };
   // Odometry first (the robot knows its own yaw), then the closed-loop command for what follows.
   auto before = [&](const PointChunk& chunk) {
     tracker.add_odometry(chunk.begin(), sim.robot_yaw(chunk.begin()));
     tracker.add_odometry(chunk.end(), sim.robot_yaw(chunk.end()));
+    collect_returns(chunk);
   };
   struct ClosedLoop : PointSource {
     Simulator& sim;
@@ -107,6 +127,7 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
   result.stats = run_tracker(source, tracker, sink, before);
 
   result.metrics = score_track(track_samples(result.estimates), truth, 0.0, scenario.duration, options.metrics);
+  result.return_bound = score_returns(returns_on_mav, truth, 0.0, scenario.duration, options.metrics);
   int valid = 0;
   for (const ValidationResult& v : result.validations) valid += v.valid;
   result.validated_fraction = result.validations.empty() ? 0.0 : static_cast<double>(valid) / result.validations.size();

@@ -42,6 +42,7 @@ struct EvalResult {
   Metrics metrics;
   RunStats stats;
   double validated_fraction = 0;  ///< fraction of validation windows that passed
+  ReturnBound return_bound;       ///< what the scan pattern delivered on the MAV
 };
 
 struct EvalOptions {
