@@ -55,7 +55,7 @@ void add_demo(CLI::App& app) {
     progress.done();
     const std::filesystem::path dir(*out);
     write_run_outputs(r, scenario, dir);
-    write_json(metrics_json(r.metrics, r.stats, r.validated_fraction), dir / "metrics.json");
+    write_json(metrics_json(r), dir / "metrics.json");
     print_eval_table(r, scenario.duration);
     fmt::print("Wrote {0}/trajectory.tum, {0}/metrics.json, {0}/trajectory.svg\n", dir.string());
   });

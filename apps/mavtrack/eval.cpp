@@ -1,5 +1,8 @@
 #include <fmt/format.h>
 
+#include <cstdint>
+#include <optional>
+
 #include "commands.hpp"
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
@@ -13,6 +16,7 @@ void add_eval(CLI::App& app) {
   struct Args {
     std::string scenario, config, mode = "adaptive", json, out, sensor, init = "truth";
     bool no_fov_control = false;
+    std::optional<std::uint64_t> seed;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("eval", "Simulate a scenario, track it and score the track");
@@ -25,6 +29,8 @@ void add_eval(CLI::App& app) {
                   "Replace the scenario's sensor model (horizon, avia, mid40, mid70, mid360, tele15)");
   cmd->add_option("--init", args->init, "truth (the true start state) | auto (search for the MAV)")
       ->check(CLI::IsMember({"truth", "auto"}));
+  cmd->add_option("--seed", args->seed,
+                  "Replace the scenario's seed (scan-pattern phases and noise): another draw of the same flight");
   cmd->add_flag("--no-fov-control", args->no_fov_control, "Do not turn the robot to keep the MAV in view");
   cmd->callback([args] {
     const TrackerConfig cfg = make_config(args->config, args->mode);
@@ -34,6 +40,7 @@ void add_eval(CLI::App& app) {
       if (!model) throw InputError(fmt::format("--sensor '{}': unknown sensor model", args->sensor));
       scenario.sensor.model = *model;
     }
+    if (args->seed) scenario.seed = *args->seed;
     Progress progress("eval", scenario.duration);
     EvalOptions opt;
     opt.keep_in_fov = !args->no_fov_control;
@@ -41,10 +48,7 @@ void add_eval(CLI::App& app) {
     opt.progress = [&](TimeNs t) { progress.update(ns_to_s(t)); };
     const EvalResult r = evaluate(scenario, cfg, opt);
     progress.done();
-    nlohmann::json j = metrics_json(r.metrics, r.stats, r.validated_fraction);
-    j["returns_on_mav"] = r.return_bound.returns;
-    j["longest_return_gap_s"] = r.return_bound.longest_gap_s;
-    j["oracle_persistence"] = r.return_bound.oracle_persistence;
+    nlohmann::json j = metrics_json(r);
     j["scenario"] = args->scenario;
     j["mode"] = args->mode;
     j["init"] = args->init;

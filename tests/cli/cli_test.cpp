@@ -92,6 +92,25 @@ TEST_F(Cli, EvalWritesTheMetricsContract) {
   EXPECT_GT(j["persistence"].get<double>(), 0.95);
 }
 
+TEST_F(Cli, EvalSeedIsAnotherDrawOfTheSameFlightAndTheReturnBoundIsReported) {
+  const auto eval = [&](const std::string& extra, const std::string& name) {
+    const Result r = run("eval " + (dir_ / "short.yaml").string() + extra + " --json " + (dir_ / name).string());
+    EXPECT_EQ(r.code, 0) << r.output;
+    return nlohmann::json::parse(read_file(dir_ / name));
+  };
+  const auto base = eval("", "a.json"), same = eval(" --seed 5", "b.json"), other = eval(" --seed 6", "c.json");
+  // The file's own seed reproduces the run; another seed draws other pattern phases and noise.
+  EXPECT_EQ(base["ate_rmse_m"], same["ate_rmse_m"]);
+  EXPECT_EQ(base["returns_on_mav"], same["returns_on_mav"]);
+  EXPECT_NE(base["returns_on_mav"], other["returns_on_mav"]);
+  // A Tello 3-6 m from a Horizon is hit every few tens of milliseconds: the oracle stays on it.
+  EXPECT_GT(base["returns_on_mav"].get<long>(), 100);
+  EXPECT_GT(base["oracle_persistence"].get<double>(), 0.99);
+  EXPECT_GT(base["longest_return_gap_s"].get<double>(), 0.0);
+  EXPECT_LT(base["longest_return_gap_s"].get<double>(), 0.5);
+  EXPECT_EQ(run("eval " + (dir_ / "short.yaml").string() + " --seed x --json " + (dir_ / "d.json").string()).code, 1);
+}
+
 TEST_F(Cli, SimulateThenTrackMatchesTheInMemoryEvaluation) {
   const fs::path sim = dir_ / "sim", trk = dir_ / "trk", ev = dir_ / "ev";
   Result r = run("simulate " + (dir_ / "short.yaml").string() + " --out " + sim.string());

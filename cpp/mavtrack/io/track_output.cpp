@@ -51,20 +51,24 @@ void TrackWriter::write(const ValidationResult& v) {
   validations_.flush();
 }
 
-nlohmann::json metrics_json(const Metrics& m, const RunStats& stats, double validated_fraction) {
+nlohmann::json metrics_json(const EvalResult& r) {
+  const Metrics& m = r.metrics;
   return {{"ate_rmse_m", m.ate_rmse_m},
           {"max_error_m", m.max_error_m},
           {"mean_error_m", m.mean_error_m},
           {"persistence", m.persistence},
           {"track_losses", m.track_losses},
-          {"validated_fraction", validated_fraction},
+          {"validated_fraction", r.validated_fraction},
           {"gt_duration_s", m.gt_duration_s},
           {"estimates", m.estimates},
           {"first_lock_s", m.first_lock_s},
           {"false_track_s", m.false_track_s},
-          {"points_processed", stats.points_processed},
-          {"processing_s", stats.processing_s},
-          {"total_s", stats.total_s}};
+          {"returns_on_mav", r.return_bound.returns},
+          {"longest_return_gap_s", r.return_bound.longest_gap_s},
+          {"oracle_persistence", r.return_bound.oracle_persistence},
+          {"points_processed", r.stats.points_processed},
+          {"processing_s", r.stats.processing_s},
+          {"total_s", r.stats.total_s}};
 }
 
 void write_json(const nlohmann::json& j, const std::filesystem::path& path) {

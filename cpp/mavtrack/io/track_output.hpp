@@ -31,8 +31,8 @@ class TrackWriter {
   std::filesystem::path csv_path_;
 };
 
-/// JSON object with the metrics of a run (the keys of `mavtrack eval --json`).
-nlohmann::json metrics_json(const Metrics& m, const RunStats& stats, double validated_fraction);
+/// JSON object with the metrics of an evaluation (the keys of `mavtrack eval --json`).
+nlohmann::json metrics_json(const EvalResult& r);
 
 /// Writes `j` to `path` (pretty-printed); throws InputError on failure.
 void write_json(const nlohmann::json& j, const std::filesystem::path& path);
