@@ -52,7 +52,8 @@ struct ReturnBound {
   double oracle_persistence = 0;
 };
 
-/// The return bound of the times (s, ascending) of the returns on the MAV over [t_begin, t_end].
+/// The return bound of the times (s, ascending) of the returns on the MAV over [t_begin, t_end]
+/// (`returns` is their count).
 ReturnBound score_returns(const std::vector<double>& return_times, const Trajectory& truth, double t_begin,
                           double t_end, const MetricsOptions& options = {});
 

@@ -96,7 +96,11 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
   const double noise = scenario.sensor.range_noise.value_or(sensor_spec(scenario.sensor.model).range_noise);
   const double on_mav = 0.5 * scenario.target.shape.extents().norm() + 3.0 * noise;
   const Eigen::Vector3d sensor_origin = scenario.sensor.pose.position;
+  // Only the last return of each grid step of the metrics matters to the oracle (it extrapolates
+  // from the latest return before each grid time), so a long flight keeps one time per step.
   std::vector<double> returns_on_mav;
+  std::int64_t n_returns = 0;
+  const double step = options.metrics.grid_step;
   auto collect_returns = [&](const PointChunk& chunk) {
     const double tm = ns_to_s(chunk.begin() + (chunk.end() - chunk.begin()) / 2);
     const double range = (truth.position(tm) - sensor_origin).norm();
@@ -104,7 +108,11 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
     for (const Point& p : chunk.points) {
       if (p.is_no_return() || std::abs(p.xyz.cast<double>().norm() - range) > slack) continue;
       const double t = ns_to_s(p.t);
-      if ((sim.sensor_to_world(p.t) * p.xyz.cast<double>() - truth.position(t)).norm() <= on_mav)
+      if ((sim.sensor_to_world(p.t) * p.xyz.cast<double>() - truth.position(t)).norm() > on_mav) continue;
+      ++n_returns;
+      if (!returns_on_mav.empty() && std::floor(returns_on_mav.back() / step) == std::floor(t / step))
+        returns_on_mav.back() = t;
+      else
         returns_on_mav.push_back(t);
     }
   };
@@ -128,6 +136,7 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
 
   result.metrics = score_track(track_samples(result.estimates), truth, 0.0, scenario.duration, options.metrics);
   result.return_bound = score_returns(returns_on_mav, truth, 0.0, scenario.duration, options.metrics);
+  result.return_bound.returns = n_returns;
   int valid = 0;
   for (const ValidationResult& v : result.validations) valid += v.valid;
   result.validated_fraction = result.validations.empty() ? 0.0 : static_cast<double>(valid) / result.validations.size();
