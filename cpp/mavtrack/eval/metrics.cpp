@@ -62,7 +62,7 @@ ReturnBound score_returns(const std::vector<double>& return_times, const Traject
   b.returns = static_cast<std::int64_t>(return_times.size());
   std::vector<TrackSample> oracle;
   oracle.reserve(return_times.size() + 1);
-  // It starts where the tracker starts: at the true start state.
+  // It starts at the true start state (where a tracker given the start begins).
   if (truth.available(t_begin))
     oracle.push_back({s_to_ns(t_begin), truth.position(t_begin), truth.velocity(t_begin), false});
   for (const double t : return_times)
