@@ -267,8 +267,6 @@ TEST(Tracker, LostAndReacquiredAfterAnOcclusion) {
   EXPECT_EQ(r.estimates.back().status, TrackStatus::tracking);
 }
 
-// Sharp reversals far above the ground: the MAV's own points, trailing a lagging prediction,
-// must never be taken for the ground (which would then remove the MAV).
 TEST(Tracker, ThreeSecondGapDeclaredLostThenReacquiredWithinHalfASecond) {
   // The MAV is missed for 3 s (the longest gap the tracker is built for) while it flies on: the
   // loss must be declared, no position far from the MAV reported as tracked meanwhile, and the
@@ -294,6 +292,8 @@ TEST(Tracker, ThreeSecondGapDeclaredLostThenReacquiredWithinHalfASecond) {
   EXPECT_LT(reacquired - ns_to_s(to), 0.5);
 }
 
+// Sharp reversals far above the ground: the MAV's own points, trailing a lagging prediction,
+// must never be taken for the ground (which would then remove the MAV).
 TEST(Tracker, ReversalsAboveTheGroundKeepTheGroundBelow) {
   const Scenario sc = make_scenario(make_waypoints({{4, -1, 0.8}, {4, 1, 0.8}, {4, -1, 0.8}, {4, 1, 0.8}}, {2.5}, 4.0));
   const FlightRun r = fly(sc, TrackerConfig{});
