@@ -33,7 +33,7 @@ TEST(KalmanFilter, NeesIsChiSquareConsistent) {
       Vector6d w;
       for (int k = 0; k < 6; ++k) w[k] = n01(rng);
       x = F * x + LQ * w;
-      PositionMeasurement m;
+      Measurement m;
       m.t = s_to_ns(s * dt);
       m.z = x.head<3>() + sigma * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
       m.R = sigma * sigma * Eigen::Matrix3d::Identity();
@@ -71,7 +71,7 @@ TEST(KalmanFilter, OverconfidentProcessNoiseFailsNees) {
       Vector6d w;
       for (int k = 0; k < 6; ++k) w[k] = n01(rng);
       x = F * x + LQ * w;
-      PositionMeasurement m;
+      Measurement m;
       m.t = s_to_ns(s * dt);
       m.z = x.head<3>() + sigma * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
       m.R = sigma * sigma * Eigen::Matrix3d::Identity();
@@ -83,13 +83,13 @@ TEST(KalmanFilter, OverconfidentProcessNoiseFailsNees) {
   EXPECT_GT(nees_sum / 50, 9.0);
 }
 
-std::vector<PositionMeasurement> sequence() {
-  std::vector<PositionMeasurement> ms;
+std::vector<Measurement> sequence() {
+  std::vector<Measurement> ms;
   std::mt19937_64 rng(3);
   std::normal_distribution<double> n01;
   for (int k = 1; k <= 60; ++k) {
     const double t = 0.013 * k;
-    PositionMeasurement m;
+    Measurement m;
     m.t = s_to_ns(t);
     m.z = Eigen::Vector3d(5 + 1.5 * t, std::sin(t), 1.0) + 0.01 * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
     m.R = (k % 3 == 0 ? 4e-4 : 1e-4) * Eigen::Matrix3d::Identity();
@@ -105,7 +105,7 @@ TEST(KalmanFilter, OutOfOrderEqualsInOrder) {
   b.initialize(0, Eigen::Vector3d(5, 0, 1), Eigen::Vector3d::Zero(), 0.1, 1.0);
   for (const auto& m : ms) ASSERT_TRUE(a.update(m));
   // b: every third measurement (the "MF" one) arrives after the next three ones.
-  std::vector<PositionMeasurement> shuffled = ms;
+  std::vector<Measurement> shuffled = ms;
   for (std::size_t k = 2; k + 3 < shuffled.size(); k += 4)
     std::rotate(shuffled.begin() + k, shuffled.begin() + k + 1, shuffled.begin() + k + 4);
   ASSERT_NE(shuffled[2].t, ms[2].t);
@@ -120,9 +120,9 @@ TEST(KalmanFilter, RejectsMeasurementsOlderThanTheLag) {
   KalmanFilter kf(4.0, 0.1);
   kf.initialize(0, Eigen::Vector3d(5, 0, 1), Eigen::Vector3d::Zero(), 0.1, 1.0);
   for (const auto& m : ms) kf.update(m);
-  PositionMeasurement old = ms[10];
+  Measurement old = ms[10];
   EXPECT_FALSE(kf.update(old));
-  PositionMeasurement recent = ms[ms.size() - 2];
+  Measurement recent = ms[ms.size() - 2];
   recent.t += 1;
   EXPECT_TRUE(kf.update(recent));
 }

@@ -44,32 +44,33 @@ KalmanState KalmanFilter::predict(TimeNs t) const {
   return s;
 }
 
-void KalmanFilter::apply(KalmanState& s, const PositionMeasurement& m, double* nis) const {
+void KalmanFilter::apply(KalmanState& s, const Measurement& m, double* nis) const {
   Matrix6d F, Q;
   transition(ns_to_s(m.t - s.t), q_, F, Q);
   s.x = F * s.x;
   s.P = F * s.P * F.transpose() + Q;
   s.t = m.t;
-  // H = [I 0]: the innovation covariance is the position block plus R.
-  const Eigen::Vector3d y = m.z - s.x.head<3>();
-  const Eigen::Matrix3d S = s.P.topLeftCorner<3, 3>() + m.R;
+  // H = [I 0] (position) or [0 I] (velocity): the innovation covariance is that block plus R.
+  const int at = m.velocity ? 3 : 0;
+  const Eigen::Vector3d y = m.z - s.x.segment<3>(at);
+  const Eigen::Matrix3d S = s.P.block<3, 3>(at, at) + m.R;
   const Eigen::LLT<Eigen::Matrix3d> llt(S);
-  const Eigen::Matrix<double, 6, 3> PHt = s.P.leftCols<3>();
+  const Eigen::Matrix<double, 6, 3> PHt = s.P.middleCols<3>(at);
   const Eigen::Matrix<double, 6, 3> K = llt.solve(PHt.transpose()).transpose();
   s.x += K * y;
   // Joseph form keeps P symmetric positive definite under rounding.
   Matrix6d IKH = Matrix6d::Identity();
-  IKH.leftCols<3>() -= K;
+  IKH.middleCols<3>(at) -= K;
   s.P = IKH * s.P * IKH.transpose();
   s.P += K * m.R * K.transpose();
   s.P = 0.5 * (s.P + s.P.transpose()).eval();
   if (nis) *nis = y.dot(llt.solve(y));
 }
 
-bool KalmanFilter::update(const PositionMeasurement& m) {
+bool KalmanFilter::update(const Measurement& m) {
   if (!initialized_ || m.t < checkpoint_.t) return false;
   if (history_.empty() || m.t >= history_.back().m.t) {
-    apply(state_, m, &last_nis_);
+    apply(state_, m, m.velocity ? nullptr : &last_nis_);
     history_.push_back({m, state_});
   } else {
     // Out of order: insert and re-filter from the posterior just before it.

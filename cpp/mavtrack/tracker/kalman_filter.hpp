@@ -13,11 +13,13 @@ namespace mavtrack {
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
-/// A position measurement stamped at the mean time of its points.
-struct PositionMeasurement {
+/// A position measurement stamped at the mean time of its points, or (`velocity`) a measurement
+/// of the velocity, such as the zero velocity of a MAV resting on the ground.
+struct Measurement {
   TimeNs t = 0;
   Eigen::Vector3d z = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  bool velocity = false;
 };
 
 /// State (position, velocity) and covariance at a time.
@@ -42,13 +44,13 @@ class KalmanFilter {
   /// Fuses a measurement. In order: one predict + update. Out of order (earlier than the latest
   /// fused one, within the lag): re-filters from the posterior just before it. Returns false
   /// (and ignores it) when older than the lag window or the initial state.
-  bool update(const PositionMeasurement& m);
+  bool update(const Measurement& m);
 
   /// Posterior after the latest fused measurement (or the initial state).
   const KalmanState& state() const { return state_; }
   /// The state predicted to time t (t may lie before state().t: extrapolated backwards).
   KalmanState predict(TimeNs t) const;
-  /// Normalised innovation squared of the latest in-order update.
+  /// Normalised innovation squared of the latest in-order position update.
   double last_nis() const { return last_nis_; }
 
   /// White-acceleration transition and process noise over dt.
@@ -56,10 +58,10 @@ class KalmanFilter {
 
  private:
   struct Entry {
-    PositionMeasurement m;
+    Measurement m;
     KalmanState posterior;  // state after fusing m
   };
-  void apply(KalmanState& s, const PositionMeasurement& m, double* nis) const;
+  void apply(KalmanState& s, const Measurement& m, double* nis) const;
   void trim();
 
   double q_;

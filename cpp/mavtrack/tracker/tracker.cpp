@@ -20,6 +20,8 @@ constexpr TimeNs kMaxSliceNs = 5'000'000;
 // Ground samples are taken from this long a window (several HF frames, short against the MAV's
 // vertical motion while it takes off).
 constexpr double kGroundWindowS = 0.5;
+// m/s, 1 sigma: a MAV resting on the ground does not move.
+constexpr double kLandedVelocitySigma = 0.05;
 // Compact the point buffer once this many dead points sit in front of it.
 constexpr std::size_t kCompactAfter = 1 << 14;
 // Far from the search region the background model learns from one return in this many.
@@ -123,6 +125,7 @@ void Tracker::start_track(TimeNs t, const Eigen::Vector3d& p_world, const Eigen:
   kf_.initialize(t, p_world, v, config_.initial_pos_sigma, config_.initial_vel_sigma);
   status_ = TrackStatus::tracking;
   stale_ = false;
+  landed_ = false;
   last_measurement_t_ = t;
   fix_gate_ = config_.gate_sigma * std::sqrt(3.0) * config_.initial_pos_sigma + 0.5 * config_.target_size.norm() +
               config_.gate_margin;
@@ -201,6 +204,13 @@ Eigen::Vector3d Tracker::above_ground(Eigen::Vector3d p) const {
   // cut would no longer apply and ground points would be searched for the MAV.
   if (const auto g = ground_height()) p.z() = std::max(p.z(), *g + 0.5 * config_.target_size.z());
   return p;
+}
+
+bool Tracker::is_landed(const KalmanState& s) const {
+  // Resting on the ground: the centre no higher than half the MAV's height above the ground plus
+  // the ground's height noise there (the ground cut removes the MAV's lowest returns).
+  const auto g = ground_height();
+  return g && s.p().z() - *g <= 0.5 * config_.target_size.z() + ground_margin_;
 }
 
 double Tracker::manoeuvre(double since) const { return 0.5 * config_.max_accel * since * since; }
@@ -588,7 +598,8 @@ void Tracker::update_status(TimeNs t) {
   const double since = ns_to_s(t - last_measurement_t_);
   // The manoeuvre allowance of the search region (a 3-sigma deviation) also counts here: a
   // prediction coasting through a hard turn is off by far more than its white-noise sigma.
-  const double man = manoeuvre(since) / config_.gate_sigma;
+  // A landed MAV can only take off, and its returns then appear above it, inside the gate.
+  const double man = landed_ ? 0.0 : manoeuvre(since) / config_.gate_sigma;
   const double sigma = std::sqrt(pred.P.topLeftCorner<3, 3>().trace() / 3.0 + man * man);
   double coast = config_.coast_after_s, lost = config_.lost_after_s;
   if (config_.mode == TrackerMode::fixed) {
@@ -678,7 +689,7 @@ void Tracker::run_frame(Stream& s) {
   int used = 0;
   // A reacquired cluster has passed the count test for its own range already.
   if (ex.found && ex.points >= config_.min_cluster_points) {
-    PositionMeasurement m;
+    Measurement m;
     m.t = ex.t_mean;
     m.z = ex.centroid;
     m.R = measurement_covariance(ex, distance);
@@ -709,6 +720,18 @@ void Tracker::run_frame(Stream& s) {
           config_.gate_sigma * std::sqrt(post.P.topLeftCorner<3, 3>().trace()) + half_diag + config_.gate_margin;
       density_.observe(distance, s.integration_s, pred.v().norm(), ex.points);
     }
+  }
+  // A MAV resting on the ground stays where it is until it takes off, when its returns rise out
+  // of the band: its velocity is measured as zero. Otherwise the velocity prior (or a slide
+  // from returns that blend it with the ground behind it) moves a MAV parked far away, whose
+  // returns come one every few frames, and its growing uncertainty declares it lost.
+  landed_ = is_landed(kf_.predict(to));
+  if (landed_) {
+    Measurement rest;
+    rest.t = to;
+    rest.velocity = true;
+    rest.R = kLandedVelocitySigma * kLandedVelocitySigma * Eigen::Matrix3d::Identity();
+    kf_.update(rest);
   }
   update_status(to);
 

@@ -101,6 +101,7 @@ class Tracker {
   std::span<const WorldPoint> window(TimeNs from, TimeNs to) const;
   void trim_buffer(TimeNs t);
   double point_sigma(double distance) const;
+  bool is_landed(const KalmanState& s) const;
   double manoeuvre(double since) const;
   Eigen::Vector3d above_ground(Eigen::Vector3d p) const;  // deviation by max_accel over `since` seconds (m)
   Eigen::Matrix3d measurement_covariance(const Extraction& ex, double distance) const;
@@ -148,7 +149,8 @@ class Tracker {
   TimeNs last_measurement_t_ = 0;
   double fix_gate_ = 1.0;  // gate radius just after the last fused measurement (m)
   TrackStatus status_ = TrackStatus::lost;
-  bool stale_ = false;  // lost for so long that the filter was restarted without velocity
+  bool stale_ = false;
+  bool landed_ = false;  // resting on the ground at the latest frame (see is_landed)  // lost for so long that the filter was restarted without velocity
   double track_confidence_ = 0.5;
   double yaw_rate_ = 0;
 
