@@ -149,8 +149,8 @@ class Tracker {
   TimeNs last_measurement_t_ = 0;
   double fix_gate_ = 1.0;  // gate radius just after the last fused measurement (m)
   TrackStatus status_ = TrackStatus::lost;
-  bool stale_ = false;
-  bool landed_ = false;  // resting on the ground at the latest frame (see is_landed)  // lost for so long that the filter was restarted without velocity
+  bool stale_ = false;   // lost for so long that the filter was restarted without velocity
+  bool landed_ = false;  // resting on the ground at the latest frame (see is_landed)
   double track_confidence_ = 0.5;
   double yaw_rate_ = 0;
 
