@@ -397,7 +397,9 @@ Section adversity(const Context& ctx) {
     t.rows.push_back({r.flight, start, fmt::format("{:.1f}", 100 * m.ate_rmse_m),
                       fmt::format("{:.1f}", 100 * m.max_error_m), fmt::format("{:.3f}", m.persistence),
                       std::to_string(m.track_losses), fmt::format("{:.2f}", m.false_track_s),
-                      m.first_lock_s < 0 ? std::string("never") : fmt::format("{:.2f}", m.first_lock_s)});
+                      !jobs[i].auto_init   ? std::string("given")
+                      : m.first_lock_s < 0 ? std::string("never")
+                                           : fmt::format("{:.2f}", m.first_lock_s)});
   }
   s.tables.push_back(t);
   return s;

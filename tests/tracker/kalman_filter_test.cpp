@@ -135,5 +135,39 @@ TEST(KalmanFilter, PredictsConstantVelocity) {
   EXPECT_GT(s.P(0, 0), kf.state().P(0, 0));
 }
 
+// A velocity measurement (a MAV resting on the ground has zero velocity) is the scalar Kalman
+// update on each velocity axis, and it is replayed like a position measurement when an earlier
+// one arrives late.
+TEST(KalmanFilter, VelocityMeasurement) {
+  KalmanFilter kf(1.0, 0.25);
+  kf.initialize(0, {5, 0, 0}, {1.0, -0.5, 0.2}, 0.05, 1.0);
+  Measurement rest;
+  rest.t = 0;
+  rest.velocity = true;
+  rest.R = 0.05 * 0.05 * Eigen::Matrix3d::Identity();
+  ASSERT_TRUE(kf.update(rest));
+  // Prior variance 1, measurement variance 0.0025: the gain is 1 / 1.0025.
+  const double keep = 0.0025 / 1.0025;
+  EXPECT_NEAR(kf.state().v().x(), 1.0 * keep, 1e-12);
+  EXPECT_NEAR(kf.state().v().y(), -0.5 * keep, 1e-12);
+  EXPECT_NEAR(kf.state().P(3, 3), keep, 1e-12);
+  EXPECT_NEAR(kf.state().p().x(), 5.0, 1e-12);  // position and velocity were uncorrelated
+
+  // A position measurement older than the velocity one: both are re-filtered in time order.
+  KalmanFilter in_order(1.0, 0.25), late(1.0, 0.25);
+  for (KalmanFilter* f : {&in_order, &late}) f->initialize(0, {5, 0, 0}, {1.0, 0, 0}, 0.05, 1.0);
+  Measurement pos;
+  pos.t = s_to_ns(0.05);
+  pos.z = {5.1, 0.02, 0};
+  pos.R = 0.02 * 0.02 * Eigen::Matrix3d::Identity();
+  rest.t = s_to_ns(0.1);
+  ASSERT_TRUE(in_order.update(pos));
+  ASSERT_TRUE(in_order.update(rest));
+  ASSERT_TRUE(late.update(rest));
+  ASSERT_TRUE(late.update(pos));
+  EXPECT_LT((in_order.state().x - late.state().x).norm(), 1e-12);
+  EXPECT_LT((in_order.state().P - late.state().P).norm(), 1e-12);
+}
+
 }  // namespace
 }  // namespace mavtrack

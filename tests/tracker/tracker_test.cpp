@@ -213,6 +213,39 @@ TEST(Tracker, TakeOffFromTheGround) {
     }
 }
 
+// A dark Tello parked on the ground 13 m in front of an Avia returns a point every few frames
+// (as at the start of the real-flight replays). Resting on the ground it cannot move: the track
+// holds it, instead of letting its unknown velocity carry the uncertainty past the lost
+// threshold within 0.4 s, and follows the take-off.
+TEST(Tracker, ParkedFarAwayIsHeldUntilTakeOff) {
+  const double g = -1.0, z0 = g + 0.5 * 0.041, rest = 3.0, climb_s = 1.5;
+  std::vector<double> ts;
+  std::vector<Eigen::Vector3d> ps, vs;
+  for (int k = 0; k <= 550; ++k) {
+    const double s = 0.01 * k;
+    const double c = std::clamp((s - rest) / climb_s, 0.0, 1.0);
+    ts.push_back(s);
+    ps.emplace_back(13, 0.5, z0 + c * c * (3 - 2 * c));
+    vs.emplace_back(0, 0, s > rest && s < rest + climb_s ? 6 * c * (1 - c) / climb_s : 0.0);
+  }
+  Scenario sc = make_scenario(Trajectory(ts, ps, vs));
+  sc.sensor.model = SensorModel::avia;
+  sc.target.shape = make_tello_shape(0.1);
+  TrackerConfig cfg;
+  cfg.sensor = SensorModel::avia;
+  const FlightRun r = fly(sc, cfg);
+  report("parked at 13 m", r);
+  double worst_rest = 0;
+  for (const Estimate& e : r.estimates)
+    if (ns_to_s(e.t) < rest) {
+      EXPECT_NE(e.status, TrackStatus::lost) << ns_to_s(e.t);
+      worst_rest = std::max(worst_rest, (e.p - sc.target.trajectory.position(ns_to_s(e.t))).norm());
+    }
+  std::printf("largest error at rest %.3f m\n", worst_rest);
+  EXPECT_LE(worst_rest, 0.1);
+  EXPECT_GE(r.metrics.persistence, 0.95);
+}
+
 // The robot turns at 0.3 rad/s while the MAV hovers: with the odometry the points are
 // transformed with the yaw at their own time and the track holds; without it, it does not.
 TEST(Tracker, RobotYawFromOdometry) {
