@@ -125,6 +125,7 @@ void Tracker::start_track(TimeNs t, const Eigen::Vector3d& p_world, const Eigen:
   kf_.initialize(t, p_world, v, config_.initial_pos_sigma, config_.initial_vel_sigma);
   status_ = TrackStatus::tracking;
   stale_ = false;
+  unconfirmed_until_ = std::numeric_limits<TimeNs>::min();
   landed_ = false;
   last_measurement_t_ = t;
   fix_gate_ = config_.gate_sigma * std::sqrt(3.0) * config_.initial_pos_sigma + 0.5 * config_.target_size.norm() +
@@ -707,9 +708,12 @@ void Tracker::run_frame(Stream& s) {
       // A fix the motion model cannot explain (or no velocity left): restart the filter on it.
       kf_.initialize(m.t, m.z, Eigen::Vector3d::Zero(), std::sqrt(m.R.trace()), config_.initial_vel_sigma);
       stale_ = false;
+      unconfirmed_until_ = to;
       used = ex.points;
     } else if (consistent && kf_.update(m)) {
       stale_ = false;
+      // Only returns after the restarting frame confirm it (frames of the other stream overlap it).
+      if (m.t > unconfirmed_until_) unconfirmed_until_ = std::numeric_limits<TimeNs>::min();
       used = ex.points;
     }
     if (used > 0) {
@@ -725,7 +729,9 @@ void Tracker::run_frame(Stream& s) {
   // of the band: its velocity is measured as zero. Otherwise the velocity prior (or a slide
   // from returns that blend it with the ground behind it) moves a MAV parked far away, whose
   // returns come one every few frames, and its growing uncertainty declares it lost.
-  landed_ = is_landed(kf_.predict(to));
+  // Not for a track just restarted on a single fix: a few ground returns that passed the ground
+  // cut are not a MAV until a second measurement agrees.
+  landed_ = unconfirmed_until_ == std::numeric_limits<TimeNs>::min() && is_landed(kf_.predict(to));
   if (landed_) {
     Measurement rest;
     rest.t = to;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <span>
 #include <vector>
@@ -151,6 +152,9 @@ class Tracker {
   TrackStatus status_ = TrackStatus::lost;
   bool stale_ = false;   // lost for so long that the filter was restarted without velocity
   bool landed_ = false;  // resting on the ground at the latest frame (see is_landed)
+  // Restarted on a search fix in the frame ending here, and no later return fused since (min():
+  // confirmed).
+  TimeNs unconfirmed_until_ = std::numeric_limits<TimeNs>::min();
   double track_confidence_ = 0.5;
   double yaw_rate_ = 0;
 
