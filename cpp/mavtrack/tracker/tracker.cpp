@@ -729,9 +729,11 @@ void Tracker::run_frame(Stream& s) {
   // of the band: its velocity is measured as zero. Otherwise the velocity prior (or a slide
   // from returns that blend it with the ground behind it) moves a MAV parked far away, whose
   // returns come one every few frames, and its growing uncertainty declares it lost.
-  // Not for a track just restarted on a single fix: a few ground returns that passed the ground
-  // cut are not a MAV until a second measurement agrees.
-  landed_ = unconfirmed_until_ == std::numeric_limits<TimeNs>::min() && is_landed(kf_.predict(to));
+  // Only for a track that claims a position (not the lost search), and not for one just
+  // restarted on a single fix: a few ground returns that passed the ground cut are not a MAV
+  // until a later measurement agrees.
+  landed_ = status_ != TrackStatus::lost && unconfirmed_until_ == std::numeric_limits<TimeNs>::min() &&
+            is_landed(kf_.predict(to));
   if (landed_) {
     Measurement rest;
     rest.t = to;
