@@ -22,6 +22,8 @@ constexpr TimeNs kMaxSliceNs = 5'000'000;
 constexpr double kGroundWindowS = 0.5;
 // m/s, 1 sigma: a MAV resting on the ground does not move.
 constexpr double kLandedVelocitySigma = 0.05;
+// m/s: a MAV touches down slower than this.
+constexpr double kTouchdownSpeed = 1.0;
 // Compact the point buffer once this many dead points sit in front of it.
 constexpr std::size_t kCompactAfter = 1 << 14;
 // Far from the search region the background model learns from one return in this many.
@@ -125,7 +127,7 @@ void Tracker::start_track(TimeNs t, const Eigen::Vector3d& p_world, const Eigen:
   kf_.initialize(t, p_world, v, config_.initial_pos_sigma, config_.initial_vel_sigma);
   status_ = TrackStatus::tracking;
   stale_ = false;
-  unconfirmed_until_ = std::numeric_limits<TimeNs>::min();
+  ground_state_ = GroundState::airborne;
   landed_ = false;
   last_measurement_t_ = t;
   fix_gate_ = config_.gate_sigma * std::sqrt(3.0) * config_.initial_pos_sigma + 0.5 * config_.target_size.norm() +
@@ -708,12 +710,11 @@ void Tracker::run_frame(Stream& s) {
       // A fix the motion model cannot explain (or no velocity left): restart the filter on it.
       kf_.initialize(m.t, m.z, Eigen::Vector3d::Zero(), std::sqrt(m.R.trace()), config_.initial_vel_sigma);
       stale_ = false;
-      unconfirmed_until_ = to;
+      // A restart at the ground may be a few ground returns that passed the ground cut.
+      if (is_landed(kf_.state())) ground_state_ = GroundState::captured;
       used = ex.points;
     } else if (consistent && kf_.update(m)) {
       stale_ = false;
-      // Only returns after the restarting frame confirm it (frames of the other stream overlap it).
-      if (m.t > unconfirmed_until_) unconfirmed_until_ = std::numeric_limits<TimeNs>::min();
       used = ex.points;
     }
     if (used > 0) {
@@ -729,11 +730,16 @@ void Tracker::run_frame(Stream& s) {
   // of the band: its velocity is measured as zero. Otherwise the velocity prior (or a slide
   // from returns that blend it with the ground behind it) moves a MAV parked far away, whose
   // returns come one every few frames, and its growing uncertainty declares it lost.
-  // Only for a track that claims a position (not the lost search), and not for one just
-  // restarted on a single fix: a few ground returns that passed the ground cut are not a MAV
-  // until a later measurement agrees.
-  landed_ = status_ != TrackStatus::lost && unconfirmed_until_ == std::numeric_limits<TimeNs>::min() &&
-            is_landed(kf_.predict(to));
+  // Only for a track that reached the ground slowly (or started there), as a MAV touches down: a
+  // track that dives onto ground returns (a coasting gate that caught noise returns of the
+  // ground near the sensor) or restarts on them would otherwise be held there for good. And only
+  // for a track that claims a position (not the lost search).
+  const KalmanState now = kf_.predict(to);
+  if (!is_landed(now))
+    ground_state_ = GroundState::airborne;
+  else if (ground_state_ == GroundState::airborne)
+    ground_state_ = now.v().norm() <= kTouchdownSpeed ? GroundState::resting : GroundState::captured;
+  landed_ = status_ != TrackStatus::lost && ground_state_ == GroundState::resting;
   if (landed_) {
     Measurement rest;
     rest.t = to;

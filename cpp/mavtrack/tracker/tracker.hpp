@@ -4,7 +4,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <limits>
 #include <memory>
 #include <span>
 #include <vector>
@@ -152,9 +151,10 @@ class Tracker {
   TrackStatus status_ = TrackStatus::lost;
   bool stale_ = false;   // lost for so long that the filter was restarted without velocity
   bool landed_ = false;  // resting on the ground at the latest frame (see is_landed)
-  // Restarted on a search fix in the frame ending here, and no later return fused since (min():
-  // confirmed).
-  TimeNs unconfirmed_until_ = std::numeric_limits<TimeNs>::min();
+  // Airborne; on the ground after a slow touchdown (or from the start); or on the ground after
+  // arriving fast or by a restart of the search, which is not held as resting.
+  enum class GroundState { airborne, resting, captured };
+  GroundState ground_state_ = GroundState::airborne;
   double track_confidence_ = 0.5;
   double yaw_rate_ = 0;
 
