@@ -23,6 +23,20 @@ Scenario make_scenario(Trajectory trajectory, std::uint64_t seed = 3) {
   return sc;
 }
 
+// A dark (10 %) Tello seen by an Avia: a point or two per frame at 13 m.
+Scenario dark_tello_for_avia(Trajectory trajectory) {
+  Scenario sc = make_scenario(std::move(trajectory));
+  sc.sensor.model = SensorModel::avia;
+  sc.target.shape = make_tello_shape(0.1);
+  return sc;
+}
+
+TrackerConfig avia_config() {
+  TrackerConfig cfg;
+  cfg.sensor = SensorModel::avia;
+  return cfg;
+}
+
 Trajectory hover(const Eigen::Vector3d& p, double duration) {
   return Trajectory({0.0, duration}, {p, p}, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
 }
@@ -228,12 +242,8 @@ TEST(Tracker, ParkedFarAwayIsHeldUntilTakeOff) {
     ps.emplace_back(13, 0.5, z0 + c * c * (3 - 2 * c));
     vs.emplace_back(0, 0, s > rest && s < rest + climb_s ? 6 * c * (1 - c) / climb_s : 0.0);
   }
-  Scenario sc = make_scenario(Trajectory(ts, ps, vs));
-  sc.sensor.model = SensorModel::avia;
-  sc.target.shape = make_tello_shape(0.1);
-  TrackerConfig cfg;
-  cfg.sensor = SensorModel::avia;
-  const FlightRun r = fly(sc, cfg);
+  const Scenario sc = dark_tello_for_avia(Trajectory(ts, ps, vs));
+  const FlightRun r = fly(sc, avia_config());
   report("parked at 13 m", r);
   double worst_rest = 0;
   for (const Estimate& e : r.estimates)
@@ -372,8 +382,7 @@ TEST(Tracker, LargeBoxTargetWithTheAviaRosette) {
   Scenario sc = make_scenario(make_circle({6, 0, 0.5}, 1.0, 1.0, 0.5));
   sc.sensor.model = SensorModel::avia;
   sc.target.shape = make_box_shape({0.5, 0.5, 0.3}, 0.3);
-  TrackerConfig cfg;
-  cfg.sensor = SensorModel::avia;
+  TrackerConfig cfg = avia_config();
   cfg.target_size = sc.target.shape.extents();
   cfg.target_fill = 1.0;
   const FlightRun r = fly(sc, cfg);
@@ -386,12 +395,8 @@ TEST(Tracker, LargeBoxTargetWithTheAviaRosette) {
 // single points still update the filter (with the whole MAV as their uncertainty), so the track
 // is neither lost nor wanders.
 TEST(Tracker, SparseFarTargetIsUpdatedBySinglePoints) {
-  Scenario sc = make_scenario(hover({12.5, 3.0, 0.0}, 4.0));
-  sc.sensor.model = SensorModel::avia;
-  sc.target.shape = make_tello_shape(0.1);
-  TrackerConfig cfg;
-  cfg.sensor = SensorModel::avia;
-  const FlightRun r = fly(sc, cfg);
+  const Scenario sc = dark_tello_for_avia(hover({12.5, 3.0, 0.0}, 4.0));
+  const FlightRun r = fly(sc, avia_config());
   report("sparse tello @13 m", r);
   int single = 0, fused = 0;
   for (const Estimate& e : r.estimates) {
