@@ -256,6 +256,35 @@ TEST(Tracker, ParkedFarAwayIsHeldUntilTakeOff) {
   EXPECT_GE(r.metrics.persistence, 0.95);
 }
 
+// The rule that holds a MAV resting on the ground applies only to a track that arrives there as
+// slowly as a MAV touches down. Started on bare ground 2.5 m beside a hovering MAV (nothing but
+// ground returns there): at rest, the track is held for at least the time rule's second; arriving
+// at 1.5 m/s, as a coasting gate that caught the ground's noise returns would, it is not held, and
+// its growing uncertainty declares it lost within half a second.
+TEST(Tracker, OnlyASlowArrivalOnTheGroundIsHeld) {
+  const Scenario sc = make_scenario(hover({5, 0.5, 0.5}, 2.0));
+  const double z = -1.0 + 0.5 * 0.041;
+  for (const double speed : {0.0, 1.5}) {
+    TrackerConfig cfg;
+    cfg.ground_z = -1.0;
+    Simulator sim(sc);
+    Tracker tracker(cfg);
+    tracker.initialize(0, {5, -2, z}, {0, -speed, 0});
+    double first_lost = -1;
+    PointChunk chunk;
+    while (sim.next(chunk) && first_lost < 0) {
+      tracker.process(chunk.points);
+      for (const Estimate& e : tracker.take_estimates())
+        if (e.status == TrackStatus::lost && first_lost < 0) first_lost = ns_to_s(e.t);
+    }
+    std::printf("on the ground at %.1f m/s: lost at %.2f s (-1: never)\n", speed, first_lost);
+    if (speed == 0.0)
+      EXPECT_TRUE(first_lost < 0 || first_lost >= 0.95);
+    else
+      EXPECT_TRUE(first_lost > 0 && first_lost <= 0.5);
+  }
+}
+
 // The robot turns at 0.3 rad/s while the MAV hovers: with the odometry the points are
 // transformed with the yaw at their own time and the track holds; without it, it does not.
 TEST(Tracker, RobotYawFromOdometry) {
