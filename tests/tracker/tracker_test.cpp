@@ -285,6 +285,35 @@ TEST(Tracker, OnlyASlowArrivalOnTheGroundIsHeld) {
   }
 }
 
+// An unseen (black) 0.5 m drone hovers 0.5 m above the ground, 2.5 m in front of a Mid-40 that
+// looks down at the ground around it. The coasting gate soon holds metres of densely sampled
+// ground, whose returns just above the ground cut (its noise tail) are singles of a MAV's size:
+// they must not capture the track, which is declared lost instead.
+TEST(Tracker, UnseenMavIsNotCapturedByGroundNoise) {
+  for (const std::uint64_t seed : {1, 2, 3}) {
+    Scenario sc = make_scenario(hover({2.5, 0, 0.1}, 3.0), seed);
+    sc.sensor.model = SensorModel::mid40;
+    sc.sensor.pose.pitch = deg_to_rad(-12.0);
+    sc.scene.ground_z = -0.4;
+    sc.target.shape = make_box_shape({0.5, 0.5, 0.3}, 0.0);
+    TrackerConfig cfg;
+    cfg.sensor = SensorModel::mid40;
+    cfg.sensor_pose = sc.sensor.pose;
+    cfg.target_size = {0.5, 0.5, 0.3};
+    const FlightRun r = fly(sc, cfg);
+    double worst = 0, last_claim = 0;
+    for (const Estimate& e : r.estimates)
+      if (e.status != TrackStatus::lost) {
+        worst = std::max(worst, (e.p - sc.target.trajectory.position(ns_to_s(e.t))).norm());
+        last_claim = ns_to_s(e.t);
+      }
+    std::printf("seed %d: largest error of a claimed position %.2f m, last claim at %.2f s\n", static_cast<int>(seed),
+                worst, last_claim);
+    EXPECT_LE(worst, 0.5);
+    EXPECT_LE(last_claim, 1.5);
+  }
+}
+
 // The robot turns at 0.3 rad/s while the MAV hovers: with the odometry the points are
 // transformed with the yaw at their own time and the track holds; without it, it does not.
 TEST(Tracker, RobotYawFromOdometry) {

@@ -62,7 +62,7 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     const Eigen::Vector3d q = wp.p.cast<double>() - in.p_pred - in.v * dt;
     const double q2 = q.squaredNorm();
     if (q2 <= r2 && !wp.background)
-      gated_.push_back({q, wp.t, false, wp.mixed});
+      gated_.push_back({q, wp.t, false, wp.mixed, wp.ground_noise});
     else if (q2 <= reach2)
       shell_.push_back({q, wp.t, wp.background});
   }
@@ -100,6 +100,7 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
       ++r.oversized;
       continue;
     }
+    if (!in.accept_ground_noise && only_ground_noise(c, rc2)) continue;
     finalize(c, rc2, in.p_pred, in.v, in.t_ref, config_->motion_compensation, in.sensor_origin, in.point_sigma);
     return r;
   }
@@ -126,6 +127,12 @@ std::size_t Extractor::take_nearest_unassigned() {
     }
   if (seed < gated_.size()) assigned_[seed] = 1;
   return seed;
+}
+
+bool Extractor::only_ground_noise(const Eigen::Vector3d& c, double rc2) const {
+  for (const Gated& g : gated_)
+    if (!g.ground_noise && (g.p - c).squaredNorm() <= rc2) return false;
+  return true;
 }
 
 int Extractor::mean_shift(Eigen::Vector3d& c, double rc2) const {
@@ -237,7 +244,8 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
   shell_.clear();
   for (const WorldPoint& wp : points) {
     const Eigen::Vector3d q = wp.p.cast<double>() - in.center;
-    if (q.squaredNorm() <= r2) (wp.background ? shell_ : gated_).push_back({q, wp.t, wp.background, wp.mixed});
+    if (q.squaredNorm() <= r2)
+      (wp.background ? shell_ : gated_).push_back({q, wp.t, wp.background, wp.mixed, wp.ground_noise});
   }
   r.gated = static_cast<int>(gated_.size());
   if (gated_.empty()) return r;
@@ -271,7 +279,9 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
       const double expected = in.density->expected_points(d, in.integration_s, 0.0);
       needed = std::max(in.min_points, static_cast<int>(std::ceil(0.25 * expected)));
     }
-    if (n < needed || !mav_sized || in.center.z() + c.z() < in.min_z) continue;
+    if (n < needed || !mav_sized || in.center.z() + c.z() < in.min_z ||
+        (!in.accept_ground_noise && only_ground_noise(c, rc2)))
+      continue;
     ++candidates;
     const double m = c.dot(S_inv * c);
     if (m > in.max_mahalanobis) continue;  // the motion model cannot explain it

@@ -25,6 +25,9 @@ struct ExtractionInput {
   double gate_radius = 0.3;                                 ///< m
   Eigen::Vector3d sensor_origin = Eigen::Vector3d::Zero();  ///< world
   double point_sigma = 0.02;                                ///< 1-sigma noise of one point (m)
+  /// Whether a cluster of ground-noise returns only (WorldPoint::ground_noise) may be the MAV:
+  /// the tracker allows it for a track predicted on the ground.
+  bool accept_ground_noise = false;
 };
 
 struct Extraction {
@@ -62,6 +65,7 @@ struct ReacquireInput {
   /// Lowest centroid height of a candidate (world z): a MAV resting on the ground has its
   /// returns' centroid above half its height, the ground's leftover noise returns do not.
   double min_z = -std::numeric_limits<double>::infinity();
+  bool accept_ground_noise = false;  ///< as in ExtractionInput
 };
 
 /// Size test of a cluster of `inside` points within the cluster radius rc: true when at most
@@ -91,6 +95,7 @@ class Extractor {
     TimeNs t;
     bool background = false;
     bool mixed = false;
+    bool ground_noise = false;
   };
   // Points of the size test's shell around a cluster at `c`: every foreground point, and the
   // background points within depth_tol of the cluster's depth along `los` (a leftover return of
@@ -99,6 +104,8 @@ class Extractor {
   int shell_count(const Eigen::Vector3d& c, const Eigen::Vector3d& los, double outer2, double depth_tol) const;
   // Mean shift from `c` over the gated points with window radius sqrt(rc2); returns the count.
   int mean_shift(Eigen::Vector3d& c, double rc2) const;
+  // True when every gated point within sqrt(rc2) of `c` is a ground-noise return.
+  bool only_ground_noise(const Eigen::Vector3d& c, double rc2) const;
   /// Index of the unassigned gated point nearest the prediction (gated_.size() when none), marked
   /// assigned: candidates come in order of distance (the paper's nearest neighbour first).
   std::size_t take_nearest_unassigned();

@@ -209,11 +209,20 @@ Eigen::Vector3d Tracker::above_ground(Eigen::Vector3d p) const {
   return p;
 }
 
-bool Tracker::is_landed(const KalmanState& s) const {
+bool Tracker::is_landed(const KalmanState& s, double margins) const {
   // Resting on the ground: the centre no higher than half the MAV's height above the ground plus
   // the ground's height noise there (the ground cut removes the MAV's lowest returns).
   const auto g = ground_height();
-  return g && s.p().z() - *g <= 0.5 * config_.target_size.z() + ground_margin_;
+  return g && s.p().z() - *g <= 0.5 * config_.target_size.z() + margins * ground_margin_;
+}
+
+double Tracker::ground_margin_at(double range, double drop) const {
+  // Range noise projects onto z with the sine of the ray's elevation, angular noise with its
+  // cosine (grazing rays see the ground with little z noise).
+  const double sr = config_.range_noise.value_or(spec_->range_noise), sa = deg_to_rad(spec_->angular_noise_deg);
+  range = std::max(range, 1e-3);
+  const double sin_e = std::clamp(drop / range, 0.0, 1.0), cos_e = std::sqrt(1.0 - sin_e * sin_e);
+  return std::max(config_.ground_margin_sigma * std::hypot(sr * sin_e, range * sa * cos_e), 0.01);
 }
 
 double Tracker::manoeuvre(double since) const { return 0.5 * config_.max_accel * since * since; }
@@ -265,16 +274,10 @@ void Tracker::refresh_reference(TimeNs t) {
   // The annulus must exclude the MAV even when the prediction is off by a few sigma.
   const double sp = std::sqrt(pred.P.topLeftCorner<3, 3>().trace());
   annulus_inner_ = half_diag + 3.0 * (point_sigma(d) + sp) + 0.05;
-  // Height noise of ground points near the MAV: range noise projects with the sine of the ray's
-  // elevation, angular noise with its cosine (grazing rays see the ground with little z noise).
+  // The ground cut's margin for ground points under the MAV.
   if (auto g = ground_height()) {
-    Eigen::Vector3d ray(ref_p_.x(), ref_p_.y(), *g);
-    ray -= config_.sensor_pose.position;
-    const double range = std::max(ray.norm(), 1e-3);
-    const double sin_e = std::abs(ray.z()) / range, cos_e = std::sqrt(std::max(0.0, 1.0 - sin_e * sin_e));
-    const double sr = config_.range_noise.value_or(spec_->range_noise);
-    const double sz = std::hypot(sr * sin_e, range * deg_to_rad(spec_->angular_noise_deg) * cos_e);
-    ground_margin_ = std::max(config_.ground_margin_sigma * sz, 0.01);
+    const Eigen::Vector3d ray = Eigen::Vector3d(ref_p_.x(), ref_p_.y(), *g) - config_.sensor_pose.position;
+    ground_margin_ = ground_margin_at(ray.norm(), std::abs(ray.z()));
   }
 }
 
@@ -389,11 +392,7 @@ void Tracker::insert_search_slice(std::span<const Point> pts) {
     const float range2_pt = rel.squaredNorm();
     if (!collect || range2_pt > range2) continue;
     const double range = std::sqrt(static_cast<double>(range2_pt));
-    if (config_.ground_z) {
-      const double sin_e = std::clamp(drop_z / std::max(range, 1e-3), 0.0, 1.0), cos_e = std::sqrt(1.0 - sin_e * sin_e);
-      const double margin = std::max(config_.ground_margin_sigma * std::hypot(sr * sin_e, range * sa * cos_e), 0.01);
-      if (pw.z() < *config_.ground_z + margin) continue;
-    }
+    if (config_.ground_z && pw.z() < *config_.ground_z + ground_margin_at(range, drop_z)) continue;
     if (config_.background.enabled &&
         background_.is_background(rel, static_cast<float>(3.0 * std::hypot(sr, range * sa))))
       continue;
@@ -453,12 +452,14 @@ void Tracker::insert_slice(std::span<const Point> pts) {
   // point's own ray.
   const double sr = config_.range_noise.value_or(spec_->range_noise), sa = deg_to_rad(spec_->angular_noise_deg);
   // Computed at the first return that needs it: most slices have none in the search region.
+  // Up to twice the margin above the ground (the ground-noise band, see WorldPoint::ground_noise).
   std::optional<double> coarse_top_value;
   const auto coarse_top = [&] {
     if (!coarse_top_value)
       coarse_top_value =
           std::isfinite(ground_cut)
-              ? *ground + std::max(config_.ground_margin_sigma * std::hypot(sr, sa * (cs.norm() + r)), ground_margin_)
+              ? *ground +
+                    2.0 * std::max(config_.ground_margin_sigma * std::hypot(sr, sa * (cs.norm() + r)), ground_margin_)
               : ground_cut;
     return *coarse_top_value;
   };
@@ -518,13 +519,13 @@ void Tracker::insert_slice(std::span<const Point> pts) {
     const double dx = pw.x() - cw.x(), dy = pw.y() - cw.y();
     if (sample_ground && dx * dx + dy * dy >= in2 && pw.z() < sample_top) ground_.add(pt.t, pw.z());
     if (pw.z() < ground_cut) return;
+    bool ground_noise = false;
     if (pw.z() < coarse_top()) {
-      const double range = std::max(static_cast<double>((pw - of).norm()), 1e-3);
-      const double sin_e = std::clamp(drop_z / range, 0.0, 1.0), cos_e = std::sqrt(1.0 - sin_e * sin_e);
-      const double margin = std::max(config_.ground_margin_sigma * std::hypot(sr * sin_e, range * sa * cos_e), 0.01);
+      const double margin = ground_margin_at((pw - of).norm(), drop_z);
       if (pw.z() < *ground + margin) return;
+      ground_noise = pw.z() < *ground + 2.0 * margin;
     }
-    buffer_.push_back({pw, pt.t, is_background, is_mixed});
+    buffer_.push_back({pw, pt.t, is_background, is_mixed, ground_noise});
   };
   const auto insert_one = [&](const Point& pt) {
     if (pt.t < last_t) return;  // out of order: the windows before it are closed
@@ -644,6 +645,10 @@ void Tracker::run_frame(Stream& s) {
   // (a few noise returns of the ground or a wall are MAV-sized too): it must also pass the
   // innovation test.
   const bool searching = status_ == TrackStatus::lost;
+  // The returns of a MAV on the ground may all lie in the ground-noise band (a Tello is 41 mm
+  // tall): they count for a track predicted there (up to the band's top, as such returns scatter
+  // its centre about the resting band's edge) no faster than a touchdown, and for no other.
+  const bool ground_noise_ok = is_landed(pred, 2.0) && pred.v().norm() <= kTouchdownSpeed;
   const Extraction* exp = nullptr;
   if (searching) {
     // Lost: every MAV-sized cluster of the search region is a candidate. A single point in a
@@ -661,6 +666,7 @@ void Tracker::run_frame(Stream& s) {
     rq.density = &density_;
     rq.integration_s = s.integration_s;
     rq.max_mahalanobis = config_.nis_gate;
+    rq.accept_ground_noise = ground_noise_ok;
     if (const auto g = ground_height()) rq.min_z = *g + 0.5 * config_.target_size.z();
     exp = &extractor_.reacquire(pts, rq);
   } else {
@@ -671,6 +677,7 @@ void Tracker::run_frame(Stream& s) {
     in.gate_radius = gate_radius(pred, s.integration_s);
     in.sensor_origin = origin;
     in.point_sigma = point_sigma(distance);
+    in.accept_ground_noise = ground_noise_ok;
     exp = &extractor_.extract(pts, in);
     // MF is the persistent, accurate stream: a dense frame that still covers only part of a
     // large MAV across the line of sight (the rosette's petals sweep over it) is widened to the
@@ -688,7 +695,6 @@ void Tracker::run_frame(Stream& s) {
     }
   }
   const Extraction& ex = *exp;
-
   int used = 0;
   // A reacquired cluster has passed the count test for its own range already.
   if (ex.found && ex.points >= config_.min_cluster_points) {

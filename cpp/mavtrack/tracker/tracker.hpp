@@ -101,9 +101,11 @@ class Tracker {
   std::span<const WorldPoint> window(TimeNs from, TimeNs to) const;
   void trim_buffer(TimeNs t);
   double point_sigma(double distance) const;
-  bool is_landed(const KalmanState& s) const;
-  double manoeuvre(double since) const;
-  Eigen::Vector3d above_ground(Eigen::Vector3d p) const;  // deviation by max_accel over `since` seconds (m)
+  bool is_landed(const KalmanState& s, double margins = 1.0) const;
+  double manoeuvre(double since) const;  // deviation by max_accel over `since` seconds (m)
+  Eigen::Vector3d above_ground(Eigen::Vector3d p) const;
+  // The ground cut's margin for a return at `range` from a sensor `drop` metres above the ground.
+  double ground_margin_at(double range, double drop) const;
   Eigen::Matrix3d measurement_covariance(const Extraction& ex, double distance) const;
   TimeNs next_event() const;
   /// Runs every frame and validation whose time is at or before t, in time order.

@@ -30,6 +30,9 @@ struct WorldPoint {
   /// In front of a learned static surface by less than the pulse length: possibly a mixed return
   /// of a beam partly on the MAV and partly on that surface, with a depth anywhere in between.
   bool mixed = false;
+  /// Above the ground cut by less than its margin again: a return of the ground's noise tail as
+  /// likely as of a MAV (docs/TRACKER.md, ground removal).
+  bool ground_noise = false;
 };
 
 struct ValidatorConfig {
