@@ -314,6 +314,27 @@ TEST(Tracker, UnseenMavIsNotCapturedByGroundNoise) {
   }
 }
 
+// A 0.5 m drone crosses 0.6 m behind a dark Tello flying sideways 7 m from a Horizon (the
+// adversity scenario second_drone, in three draws). Its returns, brighter and far more numerous,
+// form a cluster wider than a Tello can be; the track must stay on the Tello.
+TEST(Tracker, ALargerDroneCrossingBehindDoesNotCaptureTheTrack) {
+  for (const std::uint64_t seed : {1, 2, 3}) {
+    Scenario sc = make_scenario(make_line({7, -2, 0.4}, {7, 2, 0.4}, 0.6, 0.0), seed);
+    sc.target.shape = make_tello_shape(0.1);
+    sc.duration = 6.5;
+    MovingObject other;
+    other.model = "box";
+    other.shape = make_box_shape({0.5, 0.5, 0.2}, 0.3);
+    other.trajectory = make_line({7.6, 4, 0.6}, {7.6, -4, 0.6}, 1.2, 0.0, 1.0);
+    sc.distractors.push_back(other);
+    const FlightRun r = fly(sc, TrackerConfig{});
+    std::printf("seed %d: ", static_cast<int>(seed));
+    report("Tello with a larger drone crossing behind it", r);
+    EXPECT_GE(r.metrics.persistence, 0.99);
+    EXPECT_LE(r.metrics.max_error_m, 0.2);
+  }
+}
+
 // The robot turns at 0.3 rad/s while the MAV hovers: with the odometry the points are
 // transformed with the yaw at their own time and the track holds; without it, it does not.
 TEST(Tracker, RobotYawFromOdometry) {

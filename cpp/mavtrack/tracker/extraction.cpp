@@ -102,6 +102,11 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     }
     if (!in.accept_ground_noise && only_ground_noise(c, rc2)) continue;
     finalize(c, rc2, in.p_pred, in.v, in.t_ref, config_->motion_compensation, in.sensor_origin, in.point_sigma);
+    if (r.extent[1] > in.max_extent.x() || r.extent[2] > in.max_extent.y()) {
+      r.found = false;
+      ++r.oversized;
+      continue;
+    }
     return r;
   }
   return r;

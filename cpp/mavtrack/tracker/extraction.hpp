@@ -28,6 +28,9 @@ struct ExtractionInput {
   /// Whether a cluster of ground-noise returns only (WorldPoint::ground_noise) may be the MAV:
   /// the tracker allows it for a track predicted on the ground.
   bool accept_ground_noise = false;
+  /// Largest extent of the MAV's points across the line of sight (horizontally, upwards; m): a
+  /// cluster wider than this is something else (a larger drone, a person) near the MAV.
+  Eigen::Vector2d max_extent = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
 };
 
 struct Extraction {

@@ -227,6 +227,14 @@ double Tracker::ground_margin_at(double range, double drop) const {
 
 double Tracker::manoeuvre(double since) const { return 0.5 * config_.max_accel * since * since; }
 
+Eigen::Vector3d Tracker::projected_extent(const Eigen::Vector3d& los, double distance) const {
+  const Eigen::Vector3d& sz = config_.target_size;
+  const double cos_e = std::hypot(los.x(), los.y()), sin_e = std::abs(los.z());
+  const double diag_h = std::hypot(sz.x(), sz.y());  // widest horizontal outline over the yaw
+  const double foot = distance * deg_to_rad(std::max(spec_->beam_div_h_deg, spec_->beam_div_v_deg));
+  return {diag_h * cos_e + sz.z() * sin_e + foot, diag_h + foot, sz.z() * cos_e + diag_h * sin_e + foot};
+}
+
 Eigen::Matrix3d Tracker::measurement_covariance(const Extraction& ex, double distance) const {
   // In the line-of-sight frame (depth, across horizontally, across upwards). Per axis: the larger
   // of the cluster's own spread and the spread of points uniformly covering the MAV's projected
@@ -234,13 +242,7 @@ Eigen::Matrix3d Tracker::measurement_covariance(const Extraction& ex, double dis
   // the line of sight a short frame of a Livox pattern may cover only part of the MAV: the centre
   // then lies anywhere within the uncovered part, uniformly: (W - covered)^2 / 12. One point has
   // the whole MAV as its uncertainty.
-  const Eigen::Vector3d& sz = config_.target_size;
-  const Eigen::Vector3d los = ex.los_basis.col(0);
-  const double cos_e = std::hypot(los.x(), los.y()), sin_e = std::abs(los.z());
-  const double diag_h = std::hypot(sz.x(), sz.y());  // widest horizontal outline over the yaw
-  const double foot = distance * deg_to_rad(std::max(spec_->beam_div_h_deg, spec_->beam_div_v_deg));
-  const Eigen::Vector3d W(diag_h * cos_e + sz.z() * sin_e + foot, diag_h + foot,
-                          sz.z() * cos_e + diag_h * sin_e + foot);
+  const Eigen::Vector3d W = projected_extent(ex.los_basis.col(0), distance);
   const double n = ex.points;
   const double sp = point_sigma(distance);
   Eigen::Vector3d var;
@@ -678,6 +680,15 @@ void Tracker::run_frame(Stream& s) {
     in.sensor_origin = origin;
     in.point_sigma = point_sigma(distance);
     in.accept_ground_noise = ground_noise_ok;
+    // The MAV's outline across the line of sight, plus 6 sigma of angular noise and the smear a
+    // 1-sigma velocity error leaves over the frame: a wider cluster is not the MAV alone.
+    const auto max_extent = [&](const KalmanState& k, double duration) {
+      const Eigen::Vector3d W = projected_extent((k.p() - origin).normalized(), distance);
+      const double slack = 6.0 * distance * deg_to_rad(spec_->angular_noise_deg) +
+                           std::sqrt(k.P.bottomRightCorner<3, 3>().trace()) * duration;
+      return Eigen::Vector2d(W[1] + slack, W[2] + slack);
+    };
+    in.max_extent = max_extent(pred, s.integration_s);
     exp = &extractor_.extract(pts, in);
     // MF is the persistent, accurate stream: a dense frame that still covers only part of a
     // large MAV across the line of sight (the rosette's petals sweep over it) is widened to the
@@ -691,6 +702,7 @@ void Tracker::run_frame(Stream& s) {
       in.p_pred = wide.p();
       in.v = wide.v();
       in.gate_radius = gate_radius(wide, config_.mf.max_integration_s);
+      in.max_extent = max_extent(wide, config_.mf.max_integration_s);
       exp = &extractor_.extract(window(wide_from, to), in);
     }
   }

@@ -106,6 +106,9 @@ class Tracker {
   Eigen::Vector3d above_ground(Eigen::Vector3d p) const;
   // The ground cut's margin for a return at `range` from a sensor `drop` metres above the ground.
   double ground_margin_at(double range, double drop) const;
+  // The MAV's outline seen along `los` in the line-of-sight frame (Extraction::los_basis), with
+  // the beam footprint (m).
+  Eigen::Vector3d projected_extent(const Eigen::Vector3d& los, double distance) const;
   Eigen::Matrix3d measurement_covariance(const Extraction& ex, double distance) const;
   TimeNs next_event() const;
   /// Runs every frame and validation whose time is at or before t, in time order.
