@@ -329,7 +329,7 @@ Section real_flights(const Context& ctx) {
   std::vector<Job> jobs;
   for (const auto& f : scenario_files(ctx.scenarios / "real")) {
     std::string flight = f.stem().string();
-    for (const char* prefix : {"horizon_", "mid360_"})
+    for (const char* prefix : {"avia_", "horizon_", "mid360_"})
       if (flight.rfind(prefix, 0) == 0) flight = flight.substr(std::string(prefix).size());
     jobs.push_back({f, flight, ctx.mode, std::nullopt});
   }

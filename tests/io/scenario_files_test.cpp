@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -85,19 +86,22 @@ TEST(ScenarioFiles, RealFlightReplaysLoad) {
     ++count;
     SCOPED_TRACE(e.path().filename().string());
     const Scenario sc = load_scenario(e.path());
-    // <flight>.yaml: Avia; horizon_<flight>.yaml and mid360_<flight>.yaml: the other sensors.
+    // <sensor>_<flight>.yaml, the sensor one of avia, horizon, mid360.
     std::string flight = e.path().stem().string();
-    SensorModel model = SensorModel::avia;
-    for (const auto& [prefix, m] : {std::pair{"horizon_", SensorModel::horizon}, {"mid360_", SensorModel::mid360}}) {
+    std::optional<SensorModel> model;
+    for (const auto& [prefix, m] : {std::pair{"avia_", SensorModel::avia},
+                                    {"horizon_", SensorModel::horizon},
+                                    {"mid360_", SensorModel::mid360}}) {
       if (flight.rfind(prefix, 0) == 0) {
         flight = flight.substr(std::string(prefix).size());
         model = m;
       }
     }
+    ASSERT_TRUE(model) << "no sensor prefix";
     EXPECT_TRUE(fs::exists(shared / (flight + ".csv")));
     EXPECT_GT(sc.duration, 20.0);
-    EXPECT_EQ(sc.sensor.model, model);
-    EXPECT_GE(model == SensorModel::horizon ? fraction_in_vertical_fov(sc) : fraction_in_fov(sc), 0.999);
+    EXPECT_EQ(sc.sensor.model, *model);
+    EXPECT_GE(*model == SensorModel::horizon ? fraction_in_vertical_fov(sc) : fraction_in_fov(sc), 0.999);
     // Resting on the ground at the start: the body's bottom touches the ground plane.
     ASSERT_TRUE(sc.scene.ground_z);
     const double bottom = sc.target.trajectory.position(0).z() - 0.5 * sc.target.shape.extents().z();
