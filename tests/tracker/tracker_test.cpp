@@ -4,8 +4,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "mavtrack/eval/metrics.hpp"
+#include "mavtrack/eval/run.hpp"
+#include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/sim/simulator.hpp"
 
 namespace mavtrack {
@@ -546,6 +549,24 @@ TEST(Tracker, BackgroundModelKeepsTheTrackAlongAWallAtThirtyCentimetres) {
   EXPECT_GT(with.metrics.persistence, 0.99);
   EXPECT_LT(with.metrics.ate_rmse_m, 0.065);
   EXPECT_LT(with.metrics.max_error_m, 0.22);
+}
+
+// The adversity scenario wall_avia in three draws: a dark Tello 0.3 m in front of a wall the
+// Avia's rosette samples sparsely, so returns of the wall not yet learned as background lie
+// alone, as MAV-sized as the Tello's own. After a gap the prediction's grown covariance lets such
+// a lone return through the innovation test (seed 2 without the clutter test: 1.8 m RMSE, the
+// track climbing the wall for 2.7 s); weighed against the rival clusters around it, it is refused.
+TEST(Tracker, LoneWallReturnsAreWeighedAgainstTheClutterAroundThem) {
+  Scenario sc = load_scenario(std::filesystem::path(MAVTRACK_SOURCE_DIR) / "config/scenarios/adversity/wall_avia.yaml");
+  for (const std::uint64_t seed : {1, 2, 3}) {
+    sc.seed = seed;
+    const EvalResult r = evaluate(sc, config_for_scenario(sc, TrackerConfig{}));
+    std::printf("wall_avia seed %d: ATE RMSE %.4f m  max %.3f m  persistence %.4f  false track %.2f s\n",
+                static_cast<int>(seed), r.metrics.ate_rmse_m, r.metrics.max_error_m, r.metrics.persistence,
+                r.metrics.false_track_s);
+    EXPECT_GE(r.metrics.persistence, 0.99);
+    EXPECT_LE(r.metrics.max_error_m, 0.3);
+  }
 }
 
 TEST(Tracker, ReturnsOutOfTimeOrderAreDroppedAsIfNeverSent) {

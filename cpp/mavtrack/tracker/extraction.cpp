@@ -81,6 +81,9 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
   // not count against a cluster (the MAV brushing past a column stays MAV-sized).
   const double depth_tol = -1.0;
   assigned_.assign(gated_.size(), 0);
+  // After the nearest acceptable cluster the search goes on only to count the gate's other
+  // MAV-sized clusters (Extraction::rivals).
+  bool found = false;
   for (int k = 0; k < kMaxCandidates; ++k) {
     const std::size_t seed = take_nearest_unassigned();
     if (seed == gated_.size()) break;
@@ -97,17 +100,21 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     // The same size test as reacquisition: a patch of a wall or a person has points all around
     // it, a MAV (even a single return of one) has an (almost) empty neighbourhood.
     if (!is_mav_sized(n, n_outer)) {
-      ++r.oversized;
+      if (!found) ++r.oversized;
       continue;
     }
     if (!in.accept_ground_noise && only_ground_noise(c, rc2)) continue;
+    if (found) {
+      ++r.rivals;
+      continue;
+    }
     finalize(c, rc2, in.p_pred, in.v, in.t_ref, config_->motion_compensation, in.sensor_origin, in.point_sigma);
     if (r.extent[1] > in.max_extent.x() || r.extent[2] > in.max_extent.y()) {
       r.found = false;
       ++r.oversized;
       continue;
     }
-    return r;
+    found = true;
   }
   return r;
 }

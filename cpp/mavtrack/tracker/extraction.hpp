@@ -48,6 +48,9 @@ struct Extraction {
   int mixed = 0;       ///< cluster points that may be mixed returns with a surface behind (WorldPoint::mixed)
   int candidates = 0;  ///< MAV-sized clusters considered (reacquisition only)
   int oversized = 0;   ///< clusters passed over because they continue beyond the MAV's size
+  /// Other MAV-sized clusters in the gate besides the one found (extract only): the clutter a
+  /// weak cluster competes with.
+  int rivals = 0;
 };
 
 /// A search for the MAV without a trusted prediction (the track is lost).

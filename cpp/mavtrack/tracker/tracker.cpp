@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -24,6 +25,8 @@ constexpr double kGroundWindowS = 0.5;
 constexpr double kLandedVelocitySigma = 0.05;
 // m/s: a MAV touches down slower than this.
 constexpr double kTouchdownSpeed = 1.0;
+// The clutter density is averaged over this long (s): several frames of every stream.
+constexpr double kClutterAverageS = 1.0;
 // Compact the point buffer once this many dead points sit in front of it.
 constexpr std::size_t kCompactAfter = 1 << 14;
 // Far from the search region the background model learns from one return in this many.
@@ -652,6 +655,7 @@ void Tracker::run_frame(Stream& s) {
   // its centre about the resting band's edge) no faster than a touchdown, and for no other.
   const bool ground_noise_ok = is_landed(pred, 2.0) && pred.v().norm() <= kTouchdownSpeed;
   const Extraction* exp = nullptr;
+  double gate = 0;  // radius of the gate the extraction searched (not while lost)
   if (searching) {
     // Lost: every MAV-sized cluster of the search region is a candidate. A single point in a
     // region this large is too often clutter: at least two.
@@ -690,6 +694,7 @@ void Tracker::run_frame(Stream& s) {
     };
     in.max_extent = max_extent(pred, s.integration_s);
     exp = &extractor_.extract(pts, in);
+    gate = in.gate_radius;
     // MF is the persistent, accurate stream: a dense frame that still covers only part of a
     // large MAV across the line of sight (the rosette's petals sweep over it) is widened to the
     // longest MF window, which usually covers all of it.
@@ -704,9 +709,15 @@ void Tracker::run_frame(Stream& s) {
       in.gate_radius = gate_radius(wide, config_.mf.max_integration_s);
       in.max_extent = max_extent(wide, config_.mf.max_integration_s);
       exp = &extractor_.extract(window(wide_from, to), in);
+      gate = in.gate_radius;
     }
   }
   const Extraction& ex = *exp;
+  if (gate > 0) {
+    const double volume = 4.0 / 3.0 * std::numbers::pi * gate * gate * gate;
+    const double alpha = std::min(1.0, s.integration_s / kClutterAverageS);
+    clutter_density_ += alpha * (ex.rivals / (volume * s.integration_s) - clutter_density_);
+  }
   int used = 0;
   // A reacquired cluster has passed the count test for its own range already.
   if (ex.found && ex.points >= config_.min_cluster_points) {
@@ -723,7 +734,21 @@ void Tracker::run_frame(Stream& s) {
     // clutter) and the grown gates of coasting and lost tracks. While tracking, a MAV-sized
     // cluster with the stream's full count in the capped gate is the MAV even when a manoeuvre
     // has made the prediction overconfident; rejecting it would lose the track.
-    const bool consistent = nis <= config_.nis_gate || (status_ == TrackStatus::tracking && ex.points >= s.min_points);
+    // A cluster below the stream's count must also be likelier the MAV than clutter: the MAV's
+    // detection probability times the innovation's density against the density of the other
+    // MAV-sized clusters the gate holds. Lone returns of a wall the background model has not
+    // learned yet lie as alone as a far MAV's; among many of them only one near the prediction
+    // counts. Without such rivals (open space) the test passes whatever the innovation.
+    bool likelier_mav = true;
+    if (!searching && ex.points < s.min_points && clutter_density_ > 0) {
+      const double expected = density_.expected_points(distance, s.integration_s, pred.v().norm());
+      const double p_detect = std::max(1.0 - std::exp(-expected), 1e-3);
+      const double mav_density =
+          p_detect * std::exp(-0.5 * nis) / std::sqrt(std::pow(2.0 * std::numbers::pi, 3) * S.determinant());
+      likelier_mav = mav_density > clutter_density_ * s.integration_s;
+    }
+    const bool consistent =
+        (nis <= config_.nis_gate && likelier_mav) || (status_ == TrackStatus::tracking && ex.points >= s.min_points);
     if (searching && (stale_ || !consistent)) {
       // A fix the motion model cannot explain (or no velocity left): restart the filter on it.
       kf_.initialize(m.t, m.z, Eigen::Vector3d::Zero(), std::sqrt(m.R.trace()), config_.initial_vel_sigma);

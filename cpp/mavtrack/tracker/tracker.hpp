@@ -152,7 +152,8 @@ class Tracker {
   std::vector<std::pair<TimeNs, double>> odometry_;
   std::vector<StateSample> history_;  // fused states for the LF validator
   TimeNs last_measurement_t_ = 0;
-  double fix_gate_ = 1.0;  // gate radius just after the last fused measurement (m)
+  double fix_gate_ = 1.0;       // gate radius just after the last fused measurement (m)
+  double clutter_density_ = 0;  // rival MAV-sized clusters per m^3 and second in the gate (moving average)
   TrackStatus status_ = TrackStatus::lost;
   bool stale_ = false;   // lost for so long that the filter was restarted without velocity
   bool landed_ = false;  // resting on the ground at the latest frame (see is_landed)
