@@ -24,7 +24,8 @@ void add_eval(CLI::App& app) {
   cmd->add_option("--config", args->config, "Tracker configuration (YAML)");
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ");
   cmd->add_option("--json", args->json, "Write the metrics to this JSON file")->required();
-  cmd->add_option("--out", args->out, "Also write trajectory.tum, estimates.csv, ground_truth.tum and plots here");
+  cmd->add_option("--out", args->out,
+                  "Also write trajectory.tum, trajectory_smoothed.tum, estimates.csv, ground_truth.tum and plots here");
   cmd->add_option("--sensor", args->sensor,
                   "Replace the scenario's sensor model (horizon, avia, mid40, mid70, mid360, tele15)");
   cmd->add_option("--init", args->init, "truth (the true start state) | auto (search for the MAV)")

@@ -67,17 +67,20 @@ void write_run_outputs(const EvalResult& r, const Scenario& scenario, const std:
     for (const Estimate& e : r.estimates) writer.write(e);
     for (const ValidationResult& v : r.validations) writer.write(v);
   }
+  write_track_tum(r.smoothed, dir / "trajectory_smoothed.tum");
   const Trajectory& truth = scenario.target.trajectory;
   write_ground_truth_tum(truth, 0.0, scenario.duration, 100.0, dir / "ground_truth.tum");
 
   // Top view: truth vs estimate (lost stretches break the line); and error over time.
-  PlotSeries gt, est, err;
+  PlotSeries gt, est, err, serr;
   gt.label = "ground truth";
   gt.color = "#222";
   est.label = "estimate";
   est.color = "#d62728";
   err.label = "position error";
   err.color = "#d62728";
+  serr.label = "smoothed offline";
+  serr.color = "#1f77b4";
   for (double t = 0; t <= scenario.duration; t += 0.02) {
     const bool ok = truth.available(t);
     gt.x.push_back(ok ? truth.position(t).x() : NAN);
@@ -90,6 +93,12 @@ void write_run_outputs(const EvalResult& r, const Scenario& scenario, const std:
     const double t = ns_to_s(e.t);
     err.x.push_back(t);
     err.y.push_back(ok && truth.available(t) ? 100.0 * (e.p - truth.position(t)).norm() : NAN);
+  }
+  for (const Estimate& e : r.smoothed) {
+    const double t = ns_to_s(e.t);
+    serr.x.push_back(t);
+    serr.y.push_back(e.status != TrackStatus::lost && truth.available(t) ? 100.0 * (e.p - truth.position(t)).norm()
+                                                                         : NAN);
   }
   est.width = 1.2;
   Plot top;
@@ -104,7 +113,7 @@ void write_run_outputs(const EvalResult& r, const Scenario& scenario, const std:
   e.title = "Position error";
   e.x_label = "time (s)";
   e.y_label = "error (cm)";
-  e.series = {err};
+  e.series = {err, serr};
   e.y_min = 0;
   write_svg(e, dir / "error.svg");
 }
@@ -118,6 +127,8 @@ void print_eval_table(const EvalResult& r, double duration_s) {
   const Metrics& m = r.metrics;
   fmt::print("  ATE RMSE            {:8.3f} m\n", m.ate_rmse_m);
   fmt::print("  max error           {:8.3f} m\n", m.max_error_m);
+  fmt::print("  smoothed (offline)  {:8.3f} m ATE RMSE, {:.3f} m max error\n", r.smoothed_metrics.ate_rmse_m,
+             r.smoothed_metrics.max_error_m);
   fmt::print("  persistence         {:8.3f}   (ground truth {:.1f} s, {} loss(es))\n", m.persistence, m.gt_duration_s,
              m.track_losses);
   fmt::print("  estimates           HF {:.1f} Hz, MF {:.1f} Hz\n", per_stream[0] / duration_s,

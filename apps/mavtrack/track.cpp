@@ -83,6 +83,7 @@ void add_track(CLI::App& app) {
     make_output_dir(dir);
 
     Tracker tracker(cfg);
+    tracker.keep_filter_log();
     TrackWriter writer(dir);
     GuardedSource source(reader);
     std::signal(SIGINT, on_signal);
@@ -124,9 +125,11 @@ void add_track(CLI::App& app) {
       }
     };
     int estimates = 0, lost = 0;
+    std::vector<Estimate> all;  // for the smoothed track
     auto count = sink.estimate;
     sink.estimate = [&](const Estimate& e) {
       count(e);
+      all.push_back(e);
       ++estimates;
       lost += e.status == TrackStatus::lost;
     };
@@ -136,6 +139,9 @@ void add_track(CLI::App& app) {
     if (bag_out) bag_out->close();
 #endif
 
+    // Whatever was tracked, also smoothed over the whole recording (each state given the
+    // measurements after it too).
+    write_track_tum(tracker.smoothed(std::move(all)), dir / "trajectory_smoothed.tum");
     nlohmann::json summary = {{"input", args->input},
                               {"mode", args->mode},
                               {"sensor", std::string(to_string(cfg.sensor))},

@@ -129,6 +129,11 @@ TEST_F(Cli, SimulateThenTrackMatchesTheInMemoryEvaluation) {
   const auto a = lines(trk / "trajectory.tum"), b = lines(ev / "trajectory.tum");
   ASSERT_GT(a.size(), 100u);
   EXPECT_EQ(a, b);
+  // The smoothed track: one line per non-lost estimate too, the same from both paths.
+  const auto sa = lines(trk / "trajectory_smoothed.tum"), sb = lines(ev / "trajectory_smoothed.tum");
+  EXPECT_EQ(sa.size(), a.size());
+  EXPECT_EQ(sa, sb);
+  EXPECT_NE(sa, a);
   const auto csv = lines(trk / "estimates.csv");
   ASSERT_FALSE(csv.empty());
   EXPECT_EQ(csv[0], "t,x,y,z,vx,vy,vz,sigma,stream,points,integration_s,status,confidence");

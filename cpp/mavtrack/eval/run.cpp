@@ -79,6 +79,7 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
   EvalResult result;
   Simulator sim(scenario);
   Tracker tracker(config_for_scenario(scenario, config));
+  tracker.keep_filter_log();
   const Trajectory& truth = scenario.target.trajectory;
   if (options.auto_init)
     tracker.start_search(0);
@@ -135,6 +136,8 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
   result.stats = run_tracker(source, tracker, sink, before);
 
   result.metrics = score_track(track_samples(result.estimates), truth, 0.0, scenario.duration, options.metrics);
+  result.smoothed = tracker.smoothed(result.estimates);
+  result.smoothed_metrics = score_track(track_samples(result.smoothed), truth, 0.0, scenario.duration, options.metrics);
   result.return_bound = score_returns(returns_on_mav, truth, 0.0, scenario.duration, options.metrics);
   result.return_bound.returns = n_returns;
   int valid = 0;

@@ -40,6 +40,10 @@ struct EvalResult {
   std::vector<ValidationResult> validations;
   std::vector<IntegrationDecision> decisions;
   Metrics metrics;
+  /// The estimates smoothed over the whole run (Tracker::smoothed: offline, each state given the
+  /// measurements after it too) and their metrics.
+  std::vector<Estimate> smoothed;
+  Metrics smoothed_metrics;
   RunStats stats;
   double validated_fraction = 0;  ///< fraction of validation windows that passed
   ReturnBound return_bound;       ///< what the scan pattern delivered on the MAV

@@ -51,6 +51,12 @@ void TrackWriter::write(const ValidationResult& v) {
   validations_.flush();
 }
 
+void write_track_tum(const std::vector<Estimate>& estimates, const std::filesystem::path& path) {
+  TumWriter tum(path);
+  for (const Estimate& e : estimates)
+    if (e.status != TrackStatus::lost) tum.write(TumPose{ns_to_s(e.t), e.p, Eigen::Quaterniond::Identity()});
+}
+
 nlohmann::json metrics_json(const EvalResult& r) {
   const Metrics& m = r.metrics;
   return {{"ate_rmse_m", m.ate_rmse_m},
@@ -63,6 +69,9 @@ nlohmann::json metrics_json(const EvalResult& r) {
           {"estimates", m.estimates},
           {"first_lock_s", m.first_lock_s},
           {"false_track_s", m.false_track_s},
+          {"smoothed_ate_rmse_m", r.smoothed_metrics.ate_rmse_m},
+          {"smoothed_max_error_m", r.smoothed_metrics.max_error_m},
+          {"smoothed_persistence", r.smoothed_metrics.persistence},
           {"returns_on_mav", r.return_bound.returns},
           {"longest_return_gap_s", r.return_bound.longest_gap_s},
           {"oracle_persistence", r.return_bound.oracle_persistence},

@@ -31,6 +31,9 @@ class TrackWriter {
   std::filesystem::path csv_path_;
 };
 
+/// The non-lost `estimates` as a TUM file (identity orientation), e.g. the smoothed track.
+void write_track_tum(const std::vector<Estimate>& estimates, const std::filesystem::path& path);
+
 /// JSON object with the metrics of an evaluation (the keys of `mavtrack eval --json`).
 nlohmann::json metrics_json(const EvalResult& r);
 

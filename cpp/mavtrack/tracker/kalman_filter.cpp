@@ -22,6 +22,9 @@ void KalmanFilter::transition(double dt, double q, Matrix6d& F, Matrix6d& Q) {
 
 void KalmanFilter::initialize(TimeNs t, const Eigen::Vector3d& p, const Eigen::Vector3d& v, double pos_sigma,
                               double vel_sigma) {
+  if (keep_log_) {
+    for (const Entry& e : history_) log_.push_back({false, {}, e.m});
+  }
   state_.t = t;
   state_.x << p, v;
   state_.P.setZero();
@@ -30,13 +33,15 @@ void KalmanFilter::initialize(TimeNs t, const Eigen::Vector3d& p, const Eigen::V
   checkpoint_ = state_;
   history_.clear();
   initialized_ = true;
+  if (keep_log_) log_.push_back({true, state_, {}});
 }
 
-KalmanState KalmanFilter::predict(TimeNs t) const {
-  KalmanState s = state_;
+KalmanState KalmanFilter::predict(TimeNs t) const { return propagate(state_, t, q_); }
+
+KalmanState KalmanFilter::propagate(KalmanState s, TimeNs t, double q) {
   if (t == s.t) return s;
   Matrix6d F, Q;
-  transition(ns_to_s(t - s.t), q_, F, Q);
+  transition(ns_to_s(t - s.t), q, F, Q);
   s.x = F * s.x;
   // Backwards the uncertainty also grows (a conservative choice for gating).
   s.P = F * s.P * F.transpose() + Q;
@@ -45,11 +50,11 @@ KalmanState KalmanFilter::predict(TimeNs t) const {
 }
 
 void KalmanFilter::apply(KalmanState& s, const Measurement& m, double* nis) const {
-  Matrix6d F, Q;
-  transition(ns_to_s(m.t - s.t), q_, F, Q);
-  s.x = F * s.x;
-  s.P = F * s.P * F.transpose() + Q;
-  s.t = m.t;
+  s = propagate(s, m.t, q_);
+  correct(s, m, nis);
+}
+
+void KalmanFilter::correct(KalmanState& s, const Measurement& m, double* nis) {
   // H = [I 0] (position) or [0 I] (velocity): the innovation covariance is that block plus R.
   const int at = m.velocity ? 3 : 0;
   const Eigen::Vector3d y = m.z - s.x.segment<3>(at);
@@ -95,8 +100,17 @@ void KalmanFilter::trim() {
   std::size_t drop = 0;
   while (drop + 1 < history_.size() && history_[drop].m.t < horizon) ++drop;
   if (drop == 0) return;
+  if (keep_log_) {
+    for (std::size_t k = 0; k < drop; ++k) log_.push_back({false, {}, history_[k].m});
+  }
   checkpoint_ = history_[drop - 1].posterior;
   history_.erase(history_.begin(), history_.begin() + static_cast<std::ptrdiff_t>(drop));
+}
+
+std::vector<FilterEvent> KalmanFilter::log() const {
+  std::vector<FilterEvent> out = log_;
+  for (const Entry& e : history_) out.push_back({false, {}, e.m});
+  return out;
 }
 
 }  // namespace mavtrack

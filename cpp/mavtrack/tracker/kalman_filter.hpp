@@ -32,6 +32,14 @@ struct KalmanState {
   Eigen::Vector3d v() const { return x.tail<3>(); }
 };
 
+/// One input of the filter as it was finally fused: a (re)start at `start_state`, or a
+/// measurement.
+struct FilterEvent {
+  bool start = false;
+  KalmanState start_state;
+  Measurement m;
+};
+
 class KalmanFilter {
  public:
   /// `accel_psd`: white-acceleration spectral density (m^2/s^3); `lag_s`: how far back an
@@ -53,6 +61,18 @@ class KalmanFilter {
   /// Normalised innovation squared of the latest in-order position update.
   double last_nis() const { return last_nis_; }
 
+  /// Keeps every start and every measurement fused from now on, for offline smoothing (the log
+  /// grows with the recording: off by default).
+  void keep_log(bool on) { keep_log_ = on; }
+  /// The starts and fused measurements since keep_log(true), in the order the filter finally
+  /// fused them (out-of-order arrivals sorted in).
+  std::vector<FilterEvent> log() const;
+
+  /// `s` predicted to time t with process noise `q`.
+  static KalmanState propagate(KalmanState s, TimeNs t, double q);
+  /// The update of `s` (at m.t) with `m`; `nis`, if given, receives the normalised innovation.
+  static void correct(KalmanState& s, const Measurement& m, double* nis = nullptr);
+
   /// White-acceleration transition and process noise over dt.
   static void transition(double dt, double q, Matrix6d& F, Matrix6d& Q);
 
@@ -71,6 +91,8 @@ class KalmanFilter {
   KalmanState checkpoint_;      // posterior before the oldest buffered measurement
   std::vector<Entry> history_;  // time-ordered, within the lag of the latest
   double last_nis_ = 0;
+  bool keep_log_ = false;
+  std::vector<FilterEvent> log_;  // final events (those still in history_ are appended by log())
 };
 
 }  // namespace mavtrack

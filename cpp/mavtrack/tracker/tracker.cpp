@@ -12,6 +12,7 @@
 #endif
 
 #include "mavtrack/core/pose.hpp"
+#include "mavtrack/tracker/smoother.hpp"
 
 namespace mavtrack {
 namespace {
@@ -834,6 +835,26 @@ void Tracker::run_validation(TimeNs t_end) {
   const ValidationResult r = validator_.validate(states, window(from, t_end), config_.sensor_pose.position);
   validations_.push_back(r);
   track_confidence_ = std::clamp(track_confidence_ + (r.valid ? kConfidenceStep : -kConfidenceStep), 0.0, 1.0);
+}
+
+std::vector<Estimate> Tracker::smoothed(std::vector<Estimate> estimates) const {
+  std::vector<std::size_t> order(estimates.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return estimates[a].t < estimates[b].t; });
+  std::vector<TimeNs> times;
+  times.reserve(order.size());
+  for (std::size_t i : order) times.push_back(estimates[i].t);
+  const std::vector<std::optional<KalmanState>> states = smooth(kf_.log(), times, config_.accel_psd);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    if (!states[k]) continue;
+    Estimate& e = estimates[order[k]];
+    e.p = states[k]->p();
+    e.v = states[k]->v();
+    e.cov_p = states[k]->P.topLeftCorner<3, 3>();
+    e.sigma = largest_sigma(e.cov_p);
+  }
+  return estimates;
 }
 
 }  // namespace mavtrack

@@ -57,6 +57,13 @@ class Tracker {
   std::vector<Estimate> take_estimates() { return take(estimates_); }
   std::vector<IntegrationDecision> take_decisions() { return take(decisions_); }
   std::vector<ValidationResult> take_validations() { return take(validations_); }
+  /// Keeps the filter's inputs from now on, so that smoothed() can run (memory grows with the
+  /// recording: for offline runs).
+  void keep_filter_log() { kf_.keep_log(true); }
+  /// `estimates` (this tracker's, time-ordered) with position, velocity and covariance replaced by
+  /// the fixed-interval smoothed state (tracker/smoother.hpp); status and the rest are kept.
+  /// Needs keep_filter_log() before the first initialize() or start_search().
+  std::vector<Estimate> smoothed(std::vector<Estimate> estimates) const;
   /// Latest keep-in-FoV yaw-rate command (rad/s); 0 while lost.
   double yaw_rate_command() const { return yaw_rate_; }
 

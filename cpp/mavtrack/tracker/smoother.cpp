@@ -1,0 +1,82 @@
+#include "mavtrack/tracker/smoother.hpp"
+
+#include <Eigen/Cholesky>
+#include <limits>
+
+namespace mavtrack {
+namespace {
+
+struct Node {
+  KalmanState filtered;   // after this node's measurement (if any)
+  KalmanState predicted;  // from the previous node, before the measurement
+  std::ptrdiff_t query = -1;
+};
+
+// The backward (Rauch-Tung-Striebel) pass over one segment's filtered nodes; writes the queried
+// states.
+void smooth_segment(const std::vector<Node>& nodes, double accel_psd, std::vector<std::optional<KalmanState>>& out) {
+  if (nodes.empty()) return;
+  KalmanState s = nodes.back().filtered;
+  if (nodes.back().query >= 0) out[static_cast<std::size_t>(nodes.back().query)] = s;
+  for (std::size_t k = nodes.size() - 1; k-- > 0;) {
+    const Node& next = nodes[k + 1];
+    const KalmanState& f = nodes[k].filtered;
+    Matrix6d F, Q;
+    KalmanFilter::transition(ns_to_s(next.predicted.t - f.t), accel_psd, F, Q);
+    // C = Pf F^T Ppred^-1, from Ppred C^T = F Pf (both symmetric).
+    const Matrix6d C = next.predicted.P.ldlt().solve(F * f.P).transpose();
+    KalmanState sm;
+    sm.t = f.t;
+    sm.x = f.x + C * (s.x - next.predicted.x);
+    sm.P = f.P + C * (s.P - next.predicted.P) * C.transpose();
+    sm.P = 0.5 * (sm.P + sm.P.transpose()).eval();
+    s = sm;
+    if (nodes[k].query >= 0) out[static_cast<std::size_t>(nodes[k].query)] = s;
+  }
+}
+
+}  // namespace
+
+std::vector<std::optional<KalmanState>> smooth(const std::vector<FilterEvent>& log, const std::vector<TimeNs>& times,
+                                               double accel_psd) {
+  std::vector<std::optional<KalmanState>> out(times.size());
+  std::vector<Node> nodes;
+  const auto step = [&](TimeNs t) {
+    Node n;
+    n.predicted = KalmanFilter::propagate(nodes.back().filtered, t, accel_psd);
+    n.filtered = n.predicted;
+    nodes.push_back(n);
+  };
+  std::size_t q = 0;
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    if (!log[i].start) continue;  // only before the first start
+    // Queries before this start belong to no segment (the first) or were answered.
+    while (q < times.size() && times[q] < log[i].start_state.t) ++q;
+    std::size_t end = i + 1;
+    while (end < log.size() && !log[end].start) ++end;
+    const TimeNs until = end < log.size() ? log[end].start_state.t : std::numeric_limits<TimeNs>::max();
+    nodes.clear();
+    nodes.push_back({log[i].start_state, log[i].start_state, -1});
+    // The segment's measurements and queries in time order (a query after a measurement at
+    // the same time sees it).
+    for (std::size_t k = i + 1; k <= end; ++k) {
+      const TimeNs t = k < end ? log[k].m.t : until;
+      while (q < times.size() && times[q] < t) {
+        step(times[q]);
+        nodes.back().query = static_cast<std::ptrdiff_t>(q++);
+      }
+      if (k == end) break;
+      step(t);
+      KalmanFilter::correct(nodes.back().filtered, log[k].m);
+      while (q < times.size() && times[q] == t) {
+        step(t);
+        nodes.back().query = static_cast<std::ptrdiff_t>(q++);
+      }
+    }
+    smooth_segment(nodes, accel_psd, out);
+    i = end - 1;
+  }
+  return out;
+}
+
+}  // namespace mavtrack

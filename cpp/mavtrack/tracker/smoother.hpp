@@ -1,0 +1,20 @@
+// Fixed-interval smoothing of a recorded track: the constant-velocity filter's inputs are fused
+// forwards again and a Rauch-Tung-Striebel pass runs backwards, so every state uses the
+// measurements after it as well as those before. Offline only (recordings, evaluation): the
+// online track cannot wait for the future. Across a restart of the filter nothing is carried.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "mavtrack/tracker/kalman_filter.hpp"
+
+namespace mavtrack {
+
+/// The smoothed state at each of `times` (ascending) given every event of `log`
+/// (KalmanFilter::log()); nullopt for a time before the first start. Each time belongs to the
+/// segment of the latest start at or before it. `accel_psd` must be the filter's.
+std::vector<std::optional<KalmanState>> smooth(const std::vector<FilterEvent>& log, const std::vector<TimeNs>& times,
+                                               double accel_psd);
+
+}  // namespace mavtrack
