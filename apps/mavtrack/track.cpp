@@ -48,6 +48,7 @@ void add_track(CLI::App& app) {
   struct Args {
     std::string input, init, config, mode = "adaptive", out;
     std::string topic, bag_out;  // ROS bags (docs/ROS.md)
+    bool no_smooth = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("track", "Track the MAV in a recording");
@@ -59,6 +60,9 @@ void add_track(CLI::App& app) {
   cmd->add_option("--config", args->config, "Tracker configuration (YAML, defaults: config/tracker.yaml)");
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ");
   cmd->add_option("--out", args->out, "Output directory")->required();
+  cmd->add_flag("--no-smooth", args->no_smooth,
+                "No trajectory_smoothed.tum: memory stays flat however long the recording (the smoothing keeps "
+                "~1.5 KB per estimate)");
 #ifdef MAVTRACK_HAVE_ROS
   cmd->add_option("--topic", args->topic, "ROS bag input: point-cloud topic (default: the only one)");
   cmd->add_option("--bag-out", args->bag_out, "Also write the track as a ROS bag (docs/ROS.md)");
@@ -83,7 +87,7 @@ void add_track(CLI::App& app) {
     make_output_dir(dir);
 
     Tracker tracker(cfg);
-    tracker.keep_filter_log();
+    if (!args->no_smooth) tracker.keep_filter_log();
     TrackWriter writer(dir);
     GuardedSource source(reader);
     std::signal(SIGINT, on_signal);
@@ -129,7 +133,7 @@ void add_track(CLI::App& app) {
     auto count = sink.estimate;
     sink.estimate = [&](const Estimate& e) {
       count(e);
-      all.push_back(e);
+      if (!args->no_smooth) all.push_back(e);
       ++estimates;
       lost += e.status == TrackStatus::lost;
     };
@@ -141,7 +145,7 @@ void add_track(CLI::App& app) {
 
     // Whatever was tracked, also smoothed over the whole recording (each state given the
     // measurements after it too).
-    write_track_tum(tracker.smoothed(std::move(all)), dir / "trajectory_smoothed.tum");
+    if (!args->no_smooth) write_track_tum(tracker.smoothed(std::move(all)), dir / "trajectory_smoothed.tum");
     nlohmann::json summary = {{"input", args->input},
                               {"mode", args->mode},
                               {"sensor", std::string(to_string(cfg.sensor))},

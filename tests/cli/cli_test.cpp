@@ -134,6 +134,11 @@ TEST_F(Cli, SimulateThenTrackMatchesTheInMemoryEvaluation) {
   EXPECT_EQ(sa.size(), a.size());
   EXPECT_EQ(sa, sb);
   EXPECT_NE(sa, a);
+  const fs::path plain = dir_ / "plain";
+  r = run("track " + (sim / "recording.ply").string() + " --init 3,0,1 --no-smooth --out " + plain.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(lines(plain / "trajectory.tum"), a);
+  EXPECT_FALSE(fs::exists(plain / "trajectory_smoothed.tum"));
   const auto csv = lines(trk / "estimates.csv");
   ASSERT_FALSE(csv.empty());
   EXPECT_EQ(csv[0], "t,x,y,z,vx,vy,vz,sigma,stream,points,integration_s,status,confidence");
