@@ -62,7 +62,7 @@ void add_track(CLI::App& app) {
   cmd->add_option("--out", args->out, "Output directory")->required();
   cmd->add_flag("--no-smooth", args->no_smooth,
                 "No trajectory_smoothed.tum: memory stays flat however long the recording (the smoothing keeps "
-                "~1.5 KB per estimate)");
+                "~1.3 KB per estimate)");
 #ifdef MAVTRACK_HAVE_ROS
   cmd->add_option("--topic", args->topic, "ROS bag input: point-cloud topic (default: the only one)");
   cmd->add_option("--bag-out", args->bag_out, "Also write the track as a ROS bag (docs/ROS.md)");

@@ -847,8 +847,8 @@ std::vector<Estimate> Tracker::smoothed(std::vector<Estimate> estimates) const {
   for (std::size_t i : order) times.push_back(estimates[i].t);
   const std::vector<std::optional<KalmanState>> states = smooth(kf_.log(), times, config_.accel_psd);
   for (std::size_t k = 0; k < order.size(); ++k) {
-    // Without a state (before the first start, or no log kept) the online estimate stays; so it
-    // does should the backward pass have met a singular covariance.
+    // Without a state (before the first start, or no log kept) the online estimate stays, as it
+    // does where the backward pass met a singular covariance.
     if (!states[k] || !states[k]->x.allFinite() || !states[k]->P.allFinite()) continue;
     Estimate& e = estimates[order[k]];
     e.p = states[k]->p();
