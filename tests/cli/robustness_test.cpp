@@ -88,20 +88,25 @@ std::vector<Row> estimates(const fs::path& dir) {
   return rows;
 }
 
-// trajectory.tum: 8 finite numbers per line, times not decreasing.
+// trajectory.tum and trajectory_smoothed.tum: 8 finite numbers per line, times not decreasing,
+// the same times in both.
 std::size_t check_tum(const fs::path& dir) {
-  std::size_t n = 0;
-  double last = -std::numeric_limits<double>::infinity();
-  for (const std::string& l : lines(dir / "trajectory.tum")) {
-    std::istringstream in(l);
-    std::array<double, 8> v{};
-    for (double& x : v) EXPECT_TRUE(static_cast<bool>(in >> x)) << "trajectory.tum: " << l;
-    for (double x : v) EXPECT_TRUE(std::isfinite(x)) << l;
-    EXPECT_GE(v[0], last) << l;
-    last = v[0];
-    ++n;
+  std::array<std::vector<double>, 2> times;
+  for (int k = 0; k < 2; ++k) {
+    const char* name = k == 0 ? "trajectory.tum" : "trajectory_smoothed.tum";
+    double last = -std::numeric_limits<double>::infinity();
+    for (const std::string& l : lines(dir / name)) {
+      std::istringstream in(l);
+      std::array<double, 8> v{};
+      for (double& x : v) EXPECT_TRUE(static_cast<bool>(in >> x)) << name << ": " << l;
+      for (double x : v) EXPECT_TRUE(std::isfinite(x)) << name << ": " << l;
+      EXPECT_GE(v[0], last) << name << ": " << l;
+      last = v[0];
+      times[k].push_back(v[0]);
+    }
   }
-  return n;
+  EXPECT_EQ(times[0], times[1]);
+  return times[0].size();
 }
 
 constexpr const char* kScenario = R"(seed: 9
