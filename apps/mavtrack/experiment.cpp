@@ -105,25 +105,28 @@ std::vector<Row> run_jobs(const std::vector<Job>& jobs, const Context& ctx) {
 }
 
 /// The metrics table of evaluation rows, also written as NAME.csv; `smoothed` adds the ATE RMSE
-/// of the offline-smoothed track.
+/// and persistence of the offline-smoothed track.
 Table metrics_table(const std::vector<Row>& rows, const fs::path& csv_path, bool smoothed = false) {
   std::ofstream csv(csv_path);
   csv << "flight,sensor,mode,ate_rmse_m,max_error_m,persistence,track_losses,validated_fraction,gt_duration_s,"
-         "oracle_persistence,longest_return_gap_s,smoothed_ate_rmse_m\n";
+         "oracle_persistence,longest_return_gap_s,smoothed_ate_rmse_m,smoothed_persistence\n";
   Table t{{"flight", "sensor", "mode", "ATE RMSE (cm)", "max error (cm)", "persistence", "losses", "validated",
            "oracle persistence", "longest gap (s)"},
           {}};
-  if (smoothed) t.header.push_back("smoothed ATE RMSE (cm)");
+  if (smoothed) t.header.insert(t.header.end(), {"smoothed ATE RMSE (cm)", "smoothed persistence"});
   for (const Row& r : rows) {
     const Metrics& m = r.metrics;
-    csv << fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{},{:.3f},{:.2f},{:.4f},{:.2f},{:.4f}\n", r.flight, r.sensor,
-                       r.mode, m.ate_rmse_m, m.max_error_m, m.persistence, m.track_losses, r.validated, m.gt_duration_s,
-                       r.bound.oracle_persistence, r.bound.longest_gap_s, r.smoothed.ate_rmse_m);
+    csv << fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{},{:.3f},{:.2f},{:.4f},{:.2f},{:.4f},{:.4f}\n", r.flight,
+                       r.sensor, r.mode, m.ate_rmse_m, m.max_error_m, m.persistence, m.track_losses, r.validated,
+                       m.gt_duration_s, r.bound.oracle_persistence, r.bound.longest_gap_s, r.smoothed.ate_rmse_m,
+                       r.smoothed.persistence);
     t.rows.push_back({r.flight, r.sensor, r.mode, fmt::format("{:.1f}", 100 * m.ate_rmse_m),
                       fmt::format("{:.1f}", 100 * m.max_error_m), fmt::format("{:.3f}", m.persistence),
                       std::to_string(m.track_losses), fmt::format("{:.2f}", r.validated),
                       fmt::format("{:.3f}", r.bound.oracle_persistence), fmt::format("{:.2f}", r.bound.longest_gap_s)});
-    if (smoothed) t.rows.back().push_back(fmt::format("{:.1f}", 100 * r.smoothed.ate_rmse_m));
+    if (smoothed)
+      t.rows.back().insert(t.rows.back().end(), {fmt::format("{:.1f}", 100 * r.smoothed.ate_rmse_m),
+                                                 fmt::format("{:.3f}", r.smoothed.persistence)});
   }
   if (!csv.flush()) throw InputError(fmt::format("{}: cannot write", csv_path.string()));
   return t;
@@ -350,20 +353,21 @@ Section real_flights(const Context& ctx) {
       "gaps of the motion capture are excluded from the metrics. The oracle persistence is what the scan pattern "
       "allows: an oracle that knows the true position and velocity at every return on the MAV and extrapolates them "
       "at constant velocity until the next one (the longest gap is the longest time without such a return). The "
-      "smoothed ATE RMSE is that of the same track smoothed offline over the whole flight (trajectory_smoothed.tum), "
-      "scored over the same non-lost estimates.";
+      "smoothed columns score the same track smoothed offline over the whole flight (trajectory_smoothed.tum), where "
+      "a lost stretch that the smoother pins from both sides counts as coasting.";
   std::map<std::string, std::vector<const Row*>> by_sensor;
   for (const Row& r : rows) by_sensor[r.sensor].push_back(&r);
   Table summary{{"sensor", "flights", "mean ATE RMSE (cm)", "worst ATE RMSE (cm)", "worst persistence",
                  "flights with persistence >= 0.99 and RMSE <= 5 cm", "flights with oracle persistence >= 0.99",
-                 "mean smoothed ATE RMSE (cm)"},
+                 "mean smoothed ATE RMSE (cm)", "flights meeting the goal smoothed"},
                 {}};
   for (const auto& [sensor, list] : by_sensor) {
     double sum = 0, worst = 0, worst_p = 1, smoothed = 0;
-    int good = 0, reachable = 0;
+    int good = 0, reachable = 0, good_smoothed = 0;
     for (const Row* r : list) {
       sum += r->metrics.ate_rmse_m;
       smoothed += r->smoothed.ate_rmse_m;
+      good_smoothed += r->smoothed.persistence >= 0.99 && r->smoothed.ate_rmse_m <= 0.05;
       worst = std::max(worst, r->metrics.ate_rmse_m);
       worst_p = std::min(worst_p, r->metrics.persistence);
       good += r->metrics.persistence >= 0.99 && r->metrics.ate_rmse_m <= 0.05;
@@ -372,7 +376,8 @@ Section real_flights(const Context& ctx) {
     summary.rows.push_back({sensor, std::to_string(list.size()), fmt::format("{:.1f}", 100 * sum / list.size()),
                             fmt::format("{:.1f}", 100 * worst), fmt::format("{:.3f}", worst_p),
                             fmt::format("{} of {}", good, list.size()), fmt::format("{} of {}", reachable, list.size()),
-                            fmt::format("{:.1f}", 100 * smoothed / list.size())});
+                            fmt::format("{:.1f}", 100 * smoothed / list.size()),
+                            fmt::format("{} of {}", good_smoothed, list.size())});
   }
   s.tables = {summary, metrics_table(rows, ctx.out / "real_flights.csv", true)};
   return s;

@@ -127,8 +127,8 @@ void print_eval_table(const EvalResult& r, double duration_s) {
   const Metrics& m = r.metrics;
   fmt::print("  ATE RMSE            {:8.3f} m\n", m.ate_rmse_m);
   fmt::print("  max error           {:8.3f} m\n", m.max_error_m);
-  fmt::print("  smoothed (offline)  {:8.3f} m ATE RMSE, {:.3f} m max error\n", r.smoothed_metrics.ate_rmse_m,
-             r.smoothed_metrics.max_error_m);
+  fmt::print("  smoothed (offline)  {:8.3f} m ATE RMSE, {:.3f} m max error, persistence {:.3f}\n",
+             r.smoothed_metrics.ate_rmse_m, r.smoothed_metrics.max_error_m, r.smoothed_metrics.persistence);
   fmt::print("  persistence         {:8.3f}   (ground truth {:.1f} s, {} loss(es))\n", m.persistence, m.gt_duration_s,
              m.track_losses);
   fmt::print("  estimates           HF {:.1f} Hz, MF {:.1f} Hz\n", per_stream[0] / duration_s,

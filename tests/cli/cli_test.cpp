@@ -129,9 +129,9 @@ TEST_F(Cli, SimulateThenTrackMatchesTheInMemoryEvaluation) {
   const auto a = lines(trk / "trajectory.tum"), b = lines(ev / "trajectory.tum");
   ASSERT_GT(a.size(), 100u);
   EXPECT_EQ(a, b);
-  // The smoothed track: one line per non-lost estimate too, the same from both paths.
+  // The smoothed track: the same from both paths, with at least the online track's poses.
   const auto sa = lines(trk / "trajectory_smoothed.tum"), sb = lines(ev / "trajectory_smoothed.tum");
-  EXPECT_EQ(sa.size(), a.size());
+  EXPECT_GE(sa.size(), a.size());
   EXPECT_EQ(sa, sb);
   EXPECT_NE(sa, a);
   const fs::path plain = dir_ / "plain";

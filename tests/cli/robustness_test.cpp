@@ -88,8 +88,8 @@ std::vector<Row> estimates(const fs::path& dir) {
   return rows;
 }
 
-// trajectory.tum and trajectory_smoothed.tum: 8 finite numbers per line, times not decreasing,
-// the same times in both.
+// trajectory.tum and trajectory_smoothed.tum: 8 finite numbers per line, times not decreasing;
+// the smoothed track holds every time of the online one (and may bridge some of its losses).
 std::size_t check_tum(const fs::path& dir) {
   std::array<std::vector<double>, 2> times;
   for (int k = 0; k < 2; ++k) {
@@ -105,7 +105,7 @@ std::size_t check_tum(const fs::path& dir) {
       times[k].push_back(v[0]);
     }
   }
-  EXPECT_EQ(times[0], times[1]);
+  EXPECT_TRUE(std::includes(times[1].begin(), times[1].end(), times[0].begin(), times[0].end()));
   return times[0].size();
 }
 

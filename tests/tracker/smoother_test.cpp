@@ -45,8 +45,8 @@ TEST(Smoother, WithoutProcessNoiseItIsTheLeastSquaresLine) {
     ASSERT_TRUE(states[k].has_value());
     const double t = ns_to_s(times[k]);
     const Eigen::Vector3d line = coef.row(0).transpose() + coef.row(1).transpose() * t;
-    EXPECT_LT((states[k]->p() - line).norm(), 1e-6) << "t = " << t;
-    EXPECT_LT((states[k]->v() - coef.row(1).transpose()).norm(), 1e-6) << "t = " << t;
+    EXPECT_LT((states[k]->state.p() - line).norm(), 1e-6) << "t = " << t;
+    EXPECT_LT((states[k]->state.v() - coef.row(1).transpose()).norm(), 1e-6) << "t = " << t;
   }
 }
 
@@ -66,9 +66,9 @@ TEST(Smoother, EndsOnTheFilteredStateAndIsMoreCertainBefore) {
   }
   const auto states = smooth(kf.log(), {s_to_ns(0.5), s_to_ns(1.0)}, 1.0);
   ASSERT_TRUE(states[0] && states[1]);
-  EXPECT_LT((states[1]->x - kf.state().x).norm(), 1e-9);
-  EXPECT_LT((states[1]->P - kf.state().P).norm(), 1e-12);
-  EXPECT_LT(states[0]->P(0, 0), 0.8 * filtered_var_mid);
+  EXPECT_LT((states[1]->state.x - kf.state().x).norm(), 1e-9);
+  EXPECT_LT((states[1]->state.P - kf.state().P).norm(), 1e-12);
+  EXPECT_LT(states[0]->state.P(0, 0), 0.8 * filtered_var_mid);
 }
 
 // A restart cuts the track: nothing before it reaches the states after it, and times before
@@ -87,8 +87,8 @@ TEST(Smoother, RestartsAreNotBridged) {
   std::vector<FilterEvent> second = kf.log();
   second.erase(second.begin(), std::find_if(second.begin() + 1, second.end(), [](auto& e) { return e.start; }));
   const auto alone = smooth(second, {s_to_ns(1.0), s_to_ns(1.2)}, 1.0);
-  for (int k = 0; k < 2; ++k) EXPECT_LT((all[2 + k]->x - alone[k]->x).norm(), 1e-12);
-  EXPECT_LT(all[1]->p().norm(), 0.1);  // the first segment stays where its measurements were
+  for (int k = 0; k < 2; ++k) EXPECT_LT((all[2 + k]->state.x - alone[k]->state.x).norm(), 1e-12);
+  EXPECT_LT(all[1]->state.p().norm(), 0.1);  // the first segment stays where its measurements were
 }
 
 // Measurements fused out of order are logged in time order, as the filter finally fused them.

@@ -457,6 +457,45 @@ TEST(Tracker, ReacquiredAfterATwoSecondOcclusionWithATurn) {
   EXPECT_LE(m.ate_rmse_m, 0.05);
 }
 
+// Hidden for 0.8 s on a straight flight: online the track is lost during the gap and taken up
+// again by an ordinary update; the smoothed track bridges the gap (coasting, on the line) and
+// keeps the rest.
+TEST(Tracker, TheSmoothedTrackBridgesALossTheFilterRecoveredFrom) {
+  const Scenario sc = make_scenario(make_line({3, -1.5, 0}, {5, 2, 0.3}, 1.2, 0.0));
+  auto chunks = record(sc);
+  const TimeNs from = s_to_ns(1.2), to = s_to_ns(2.0);
+  hide(chunks, from, to);
+  Tracker tracker(TrackerConfig{});
+  tracker.keep_filter_log();
+  const Trajectory& gt = sc.target.trajectory;
+  tracker.initialize(0, gt.position(0.0), gt.velocity(0.0));
+  std::vector<Estimate> online;
+  for (const PointChunk& chunk : chunks) {
+    tracker.process(chunk.points);
+    for (const Estimate& e : tracker.take_estimates()) online.push_back(e);
+  }
+  tracker.finish();
+  for (const Estimate& e : tracker.take_estimates()) online.push_back(e);
+  const std::vector<Estimate> smoothed = tracker.smoothed(online);
+  ASSERT_EQ(smoothed.size(), online.size());
+  int lost_online = 0, lost_smoothed = 0;
+  double worst_in_gap = 0;
+  for (std::size_t i = 0; i < online.size(); ++i) {
+    lost_online += online[i].status == TrackStatus::lost;
+    lost_smoothed += smoothed[i].status == TrackStatus::lost;
+    if (online[i].status != TrackStatus::lost) {
+      EXPECT_EQ(smoothed[i].status, online[i].status);
+    }
+    if (online[i].t >= from && online[i].t < to)
+      worst_in_gap = std::max(worst_in_gap, (smoothed[i].p - gt.position(ns_to_s(online[i].t))).norm());
+  }
+  std::printf("0.8 s gap: %d lost estimates online, %d smoothed; largest smoothed error in the gap %.3f m\n",
+              lost_online, lost_smoothed, worst_in_gap);
+  EXPECT_GT(lost_online, 5);
+  EXPECT_EQ(lost_smoothed, 0);
+  EXPECT_LT(worst_in_gap, 0.05);
+}
+
 // A 0.5 x 0.5 x 0.3 m drone at 6-7 m seen by an Avia, whose rosette covers only part of it in a
 // short frame: the span-centre, the measurement covariance from the covered extent and the
 // diagonal-sized cluster window keep it at a few centimetres.

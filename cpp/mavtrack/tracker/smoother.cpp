@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <limits>
+#include <optional>
 
 namespace mavtrack {
 namespace {
@@ -10,14 +11,25 @@ struct Node {
   KalmanState filtered;   // after this node's measurement (if any)
   KalmanState predicted;  // from the previous node, before the measurement
   std::ptrdiff_t query = -1;
+  bool anchor = false;  // the start or a measurement
+  TimeNs last_anchor = 0;
 };
 
 // The backward (Rauch-Tung-Striebel) pass over one segment's filtered nodes; writes the queried
 // states.
-void smooth_segment(const std::vector<Node>& nodes, double accel_psd, std::vector<std::optional<KalmanState>>& out) {
+void smooth_segment(const std::vector<Node>& nodes, double accel_psd, std::vector<std::optional<SmoothedState>>& out) {
   if (nodes.empty()) return;
   KalmanState s = nodes.back().filtered;
-  if (nodes.back().query >= 0) out[static_cast<std::size_t>(nodes.back().query)] = s;
+  std::optional<TimeNs> next_anchor;
+  const auto emit = [&](const Node& n) {
+    if (n.anchor) next_anchor = n.filtered.t;
+    if (n.query < 0) return;
+    SmoothedState& o = out[static_cast<std::size_t>(n.query)].emplace();
+    o.state = s;
+    o.since_s = ns_to_s(n.filtered.t - n.last_anchor);
+    if (next_anchor) o.until_s = ns_to_s(*next_anchor - n.filtered.t);
+  };
+  emit(nodes.back());
   for (std::size_t k = nodes.size() - 1; k-- > 0;) {
     const Node& next = nodes[k + 1];
     const KalmanState& f = nodes[k].filtered;
@@ -31,20 +43,21 @@ void smooth_segment(const std::vector<Node>& nodes, double accel_psd, std::vecto
     sm.P = f.P + C * (s.P - next.predicted.P) * C.transpose();
     sm.P = 0.5 * (sm.P + sm.P.transpose()).eval();
     s = sm;
-    if (nodes[k].query >= 0) out[static_cast<std::size_t>(nodes[k].query)] = s;
+    emit(nodes[k]);
   }
 }
 
 }  // namespace
 
-std::vector<std::optional<KalmanState>> smooth(const std::vector<FilterEvent>& log, const std::vector<TimeNs>& times,
-                                               double accel_psd) {
-  std::vector<std::optional<KalmanState>> out(times.size());
+std::vector<std::optional<SmoothedState>> smooth(const std::vector<FilterEvent>& log, const std::vector<TimeNs>& times,
+                                                 double accel_psd) {
+  std::vector<std::optional<SmoothedState>> out(times.size());
   std::vector<Node> nodes;
   const auto step = [&](TimeNs t) {
     Node n;
     n.predicted = KalmanFilter::propagate(nodes.back().filtered, t, accel_psd);
     n.filtered = n.predicted;
+    n.last_anchor = nodes.back().anchor ? nodes.back().filtered.t : nodes.back().last_anchor;
     nodes.push_back(n);
   };
   std::size_t q = 0;
@@ -56,7 +69,7 @@ std::vector<std::optional<KalmanState>> smooth(const std::vector<FilterEvent>& l
     while (end < log.size() && !log[end].start) ++end;
     const TimeNs until = end < log.size() ? log[end].start_state.t : std::numeric_limits<TimeNs>::max();
     nodes.clear();
-    nodes.push_back({log[i].start_state, log[i].start_state, -1});
+    nodes.push_back({log[i].start_state, log[i].start_state, -1, true, log[i].start_state.t});
     // The segment's measurements and queries in time order (a query after a measurement at
     // the same time sees it).
     for (std::size_t k = i + 1; k <= end; ++k) {
@@ -68,6 +81,7 @@ std::vector<std::optional<KalmanState>> smooth(const std::vector<FilterEvent>& l
       if (k == end) break;
       step(t);
       KalmanFilter::correct(nodes.back().filtered, log[k].m);
+      nodes.back().anchor = true;
       while (q < times.size() && times[q] == t) {
         step(t);
         nodes.back().query = static_cast<std::ptrdiff_t>(q++);

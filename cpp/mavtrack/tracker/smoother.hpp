@@ -4,6 +4,7 @@
 // online track cannot wait for the future. Across a restart of the filter nothing is carried.
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -11,10 +12,17 @@
 
 namespace mavtrack {
 
+struct SmoothedState {
+  KalmanState state;
+  /// Time (s) since the segment's previous measurement (or its start), and until its next one
+  /// (infinite after the last): how far the state lies from what pins it.
+  double since_s = 0, until_s = std::numeric_limits<double>::infinity();
+};
+
 /// The smoothed state at each of `times` (ascending) given every event of `log`
 /// (KalmanFilter::log()); nullopt for a time before the first start. Each time belongs to the
 /// segment of the latest start at or before it. `accel_psd` must be the filter's.
-std::vector<std::optional<KalmanState>> smooth(const std::vector<FilterEvent>& log, const std::vector<TimeNs>& times,
-                                               double accel_psd);
+std::vector<std::optional<SmoothedState>> smooth(const std::vector<FilterEvent>& log, const std::vector<TimeNs>& times,
+                                                 double accel_psd);
 
 }  // namespace mavtrack

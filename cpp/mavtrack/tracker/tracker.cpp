@@ -845,16 +845,25 @@ std::vector<Estimate> Tracker::smoothed(std::vector<Estimate> estimates) const {
   std::vector<TimeNs> times;
   times.reserve(order.size());
   for (std::size_t i : order) times.push_back(estimates[i].t);
-  const std::vector<std::optional<KalmanState>> states = smooth(kf_.log(), times, config_.accel_psd);
+  const std::vector<std::optional<SmoothedState>> states = smooth(kf_.log(), times, config_.accel_psd);
   for (std::size_t k = 0; k < order.size(); ++k) {
     // Without a state (before the first start, or no log kept) the online estimate stays, as it
     // does where the backward pass met a singular covariance.
-    if (!states[k] || !states[k]->x.allFinite() || !states[k]->P.allFinite()) continue;
+    if (!states[k] || !states[k]->state.x.allFinite() || !states[k]->state.P.allFinite()) continue;
+    const KalmanState& s = states[k]->state;
     Estimate& e = estimates[order[k]];
-    e.p = states[k]->p();
-    e.v = states[k]->v();
-    e.cov_p = states[k]->P.topLeftCorner<3, 3>();
+    e.p = s.p();
+    e.v = s.v();
+    e.cov_p = s.P.topLeftCorner<3, 3>();
     e.sigma = largest_sigma(e.cov_p);
+    // The lost rule of the online track (update_status) with the smoothed uncertainty and the
+    // manoeuvre allowance of the nearer measurement, before or after: the smoothed state knows
+    // both. A lost stretch the smoother pins from both sides is coasting, no longer lost.
+    const double near = std::min(states[k]->since_s, states[k]->until_s);
+    const double man = manoeuvre(near) / config_.gate_sigma;
+    const double sigma = std::sqrt(s.P.topLeftCorner<3, 3>().trace() / 3.0 + man * man);
+    if (e.status == TrackStatus::lost && sigma <= config_.lost_pos_sigma && near <= config_.lost_after_s)
+      e.status = TrackStatus::coasting;
   }
   return estimates;
 }
