@@ -229,6 +229,11 @@ double Tracker::ground_margin_at(double range, double drop) const {
   return std::max(config_.ground_margin_sigma * std::hypot(sr * sin_e, range * sa * cos_e), 0.01);
 }
 
+double Tracker::lost_after_s() const {
+  return config_.mode == TrackerMode::fixed ? std::max(config_.lost_after_s, 3.0 / config_.fixed_hz)
+                                            : config_.lost_after_s;
+}
+
 double Tracker::manoeuvre(double since) const { return 0.5 * config_.max_accel * since * since; }
 
 Eigen::Vector3d Tracker::projected_extent(const Eigen::Vector3d& los, double distance) const {
@@ -611,12 +616,10 @@ void Tracker::update_status(TimeNs t) {
   // A landed MAV can only take off, and its returns then appear above it, inside the gate.
   const double man = landed_ ? 0.0 : manoeuvre(since) / config_.gate_sigma;
   const double sigma = std::sqrt(pred.P.topLeftCorner<3, 3>().trace() / 3.0 + man * man);
-  double coast = config_.coast_after_s, lost = config_.lost_after_s;
-  if (config_.mode == TrackerMode::fixed) {
-    // One measurement per frame at best: the rules scale with the frame period.
-    coast = std::max(coast, 1.5 / config_.fixed_hz);
-    lost = std::max(lost, 3.0 / config_.fixed_hz);
-  }
+  double coast = config_.coast_after_s;
+  // One measurement per frame at best: the rules scale with the frame period.
+  if (config_.mode == TrackerMode::fixed) coast = std::max(coast, 1.5 / config_.fixed_hz);
+  const double lost = lost_after_s();
   TrackStatus next = TrackStatus::tracking;
   if (since > lost || sigma > config_.lost_pos_sigma)
     next = TrackStatus::lost;
@@ -862,7 +865,7 @@ std::vector<Estimate> Tracker::smoothed(std::vector<Estimate> estimates) const {
     const double near = std::min(states[k]->since_s, states[k]->until_s);
     const double man = manoeuvre(near) / config_.gate_sigma;
     const double sigma = std::sqrt(s.P.topLeftCorner<3, 3>().trace() / 3.0 + man * man);
-    if (e.status == TrackStatus::lost && sigma <= config_.lost_pos_sigma && near <= config_.lost_after_s)
+    if (e.status == TrackStatus::lost && sigma <= config_.lost_pos_sigma && near <= lost_after_s())
       e.status = TrackStatus::coasting;
   }
   return estimates;

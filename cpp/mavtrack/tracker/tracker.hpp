@@ -110,6 +110,7 @@ class Tracker {
   double point_sigma(double distance) const;
   bool is_landed(const KalmanState& s, double margins = 1.0) const;
   double manoeuvre(double since) const;  // deviation by max_accel over `since` seconds (m)
+  double lost_after_s() const;           // lost_after_s, scaled with a fixed mode's frame period
   Eigen::Vector3d above_ground(Eigen::Vector3d p) const;
   // The ground cut's margin for a return at `range` from a sensor `drop` metres above the ground.
   double ground_margin_at(double range, double drop) const;
