@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <optional>
@@ -145,7 +146,13 @@ void add_track(CLI::App& app) {
 
     // Whatever was tracked, also smoothed over the whole recording (each state given the
     // measurements after it too).
-    if (!args->no_smooth) write_track_tum(tracker.smoothed(std::move(all)), dir / "trajectory_smoothed.tum");
+    int smoothed_lost = -1;  // -1: not smoothed
+    if (!args->no_smooth) {
+      const std::vector<Estimate> smoothed = tracker.smoothed(std::move(all));
+      smoothed_lost = static_cast<int>(std::count_if(smoothed.begin(), smoothed.end(),
+                                                     [](const Estimate& e) { return e.status == TrackStatus::lost; }));
+      write_track_tum(smoothed, dir / "trajectory_smoothed.tum");
+    }
     nlohmann::json summary = {{"input", args->input},
                               {"mode", args->mode},
                               {"sensor", std::string(to_string(cfg.sensor))},
@@ -155,6 +162,7 @@ void add_track(CLI::App& app) {
                               {"sensor_time_s", ns_to_s(stats.last_t - stats.first_t)},
                               {"estimates", estimates},
                               {"lost_estimates", lost},
+                              {"smoothed_lost_estimates", smoothed_lost},
                               {"init", auto_init ? "auto" : "given"},
                               // Sensor time from the first point to the automatic start's lock (-1: none).
                               {"first_lock_s", !auto_init            ? 0.0

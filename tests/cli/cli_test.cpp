@@ -134,6 +134,9 @@ TEST_F(Cli, SimulateThenTrackMatchesTheInMemoryEvaluation) {
   EXPECT_GE(sa.size(), a.size());
   EXPECT_EQ(sa, sb);
   EXPECT_NE(sa, a);
+  const auto summary_tracked = nlohmann::json::parse(read_file(trk / "summary.json"));
+  EXPECT_EQ(static_cast<long>(sa.size()),
+            summary_tracked["estimates"].get<long>() - summary_tracked["smoothed_lost_estimates"].get<long>());
   const fs::path plain = dir_ / "plain";
   r = run("track " + (sim / "recording.ply").string() + " --init 3,0,1 --no-smooth --out " + plain.string());
   ASSERT_EQ(r.code, 0) << r.output;
