@@ -12,10 +12,11 @@
 
 namespace mavtrack {
 
+/// A smoothed state and how far it lies from the measurements that pin it.
 struct SmoothedState {
   KalmanState state;
   /// Time (s) since the segment's previous measurement (or its start), and until its next one
-  /// (infinite after the last): how far the state lies from what pins it.
+  /// (infinite after the last).
   double since_s = 0, until_s = std::numeric_limits<double>::infinity();
 };
 
