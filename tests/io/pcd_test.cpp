@@ -314,6 +314,12 @@ TEST(Pcd, MalformedHeaders) {
   EXPECT_THAT(header_error(header("x y z", "4 4 3", "F F F", 1, "ascii")), HasSubstr("unsupported TYPE F SIZE 3"));
   EXPECT_THAT(header_error("VERSION 0.7\nFIELDS x y z\n"), HasSubstr("no DATA line"));
   EXPECT_THAT(header_error("VERSION 0.7\nBOGUS 1\n"), HasSubstr("header line 2: unknown keyword 'BOGUS'"));
+  // A count that asks for an absurd record (found by the fuzzer: it was allocated per point), or
+  // one whose size x count overflows.
+  for (const char* count : {"170000000000000401", "18446744073709551615"})
+    EXPECT_THAT(header_error(std::string("VERSION 0.7\nFIELDS x y z pad\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 ") +
+                             count + "\nWIDTH 1\nPOINTS 1\nDATA binary\n"),
+                HasSubstr("field 'pad' with COUNT " + std::string(count) + " makes a point record of more than"));
 }
 
 TEST(Pcd, RealHorizonFrameGetsSyntheticTimes) {

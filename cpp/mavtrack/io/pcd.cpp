@@ -25,6 +25,8 @@ constexpr TimeNs kMaxRelativeNs = 1'000'000'000'000'000;
 constexpr double kFloatNsThreshold = 1e12;
 // Times beyond 1e9 s (2001-09-09) are absolute epoch times.
 constexpr double kAbsoluteThresholdNs = 1e18;
+// Largest point record accepted (bytes).
+constexpr std::size_t kMaxRecordBytes = 1 << 20;
 
 std::vector<std::string> split_ws(const std::string& s) {
   std::vector<std::string> out;
@@ -302,6 +304,12 @@ PcdReader::PcdReader(const std::filesystem::path& path, std::size_t chunk_points
           fmt::format("{}: PCD header: field '{}' has unsupported TYPE {} SIZE {}", file, f.name, types[k], sizes[k]));
     if (!ct || *ct == 0)
       throw InputError(fmt::format("{}: PCD header: field '{}' has a bad COUNT '{}'", file, f.name, counts[k]));
+    // A point record beyond this is no point cloud (PCL's widest descriptors are a few KB); the
+    // bound also keeps size x count from overflowing.
+    if (*ct > (kMaxRecordBytes - record_size_) / *sz)
+      throw InputError(
+          fmt::format("{}: PCD header: field '{}' with COUNT {} makes a point record of more than {} bytes", file,
+                      f.name, counts[k], kMaxRecordBytes));
     f.size = *sz;
     f.count = *ct;
     f.offset = record_size_;
