@@ -322,6 +322,21 @@ TEST(Pcd, MalformedHeaders) {
                 HasSubstr("field 'pad' with COUNT " + std::string(count) + " makes a point record of more than"));
 }
 
+// 2^60 points of 16 bytes overflow 64 bits to 0, which an empty block matched: the reader then
+// indexed the empty block by the declared count.
+TEST(Pcd, CompressedBlockSizeIsComparedWithoutOverflow) {
+  const fs::path path = temp_file("overflow.pcd");
+  std::string body = header("x y z w", "4 4 4 4", "F F F F", 1, "binary_compressed");
+  body.replace(body.find("POINTS 1"), 8, "POINTS 1152921504606846976");
+  append<std::uint32_t>(body, 0);
+  append<std::uint32_t>(body, 0);
+  write_bytes(path, body);
+  std::string err;
+  EXPECT_TRUE(read_file(path, &err).empty());
+  EXPECT_THAT(err, HasSubstr("binary_compressed block holds 0 bytes, 1152921504606846976 points x 16 bytes declared"));
+  fs::remove(path);
+}
+
 TEST(Pcd, RealHorizonFrameGetsSyntheticTimes) {
   const fs::path path = fs::path(MAVTRACK_SHARED_DIR) / "data/livox/horizon_scan_0.1s.pcd";
   if (!fs::exists(path)) GTEST_SKIP() << "reference data absent: " << path;

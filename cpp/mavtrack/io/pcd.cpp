@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -348,7 +349,8 @@ void PcdReader::decompress() {
                                  file, offset_));
   const std::uint32_t csize = h[0] | (h[1] << 8) | (h[2] << 16) | (std::uint32_t{h[3]} << 24);
   const std::uint32_t usize = h[4] | (h[5] << 8) | (h[6] << 16) | (std::uint32_t{h[7]} << 24);
-  if (usize != info_.points * record_size_)
+  // One block holds every point (its size is a 32-bit field): compare without overflowing.
+  if (info_.points > std::numeric_limits<std::uint32_t>::max() / record_size_ || usize != info_.points * record_size_)
     throw InputError(
         fmt::format("{}: byte offset {}: binary_compressed block holds {} bytes, {} points x {} bytes "
                     "declared",
