@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <cmath>
 #include <random>
 
 namespace mavtrack {
@@ -167,6 +168,80 @@ TEST(KalmanFilter, VelocityMeasurement) {
   ASSERT_TRUE(late.update(pos));
   EXPECT_LT((in_order.state().x - late.state().x).norm(), 1e-12);
   EXPECT_LT((in_order.state().P - late.state().P).norm(), 1e-12);
+}
+
+// A bounded measurement: along y the centre lies anywhere within +-0.3 m of z.y; x is the line
+// of sight (R), z is bounded too but far wider than the prior.
+Measurement bounded_at(const Eigen::Vector3d& z) {
+  Measurement m;
+  m.z = z;
+  m.R = Eigen::Vector3d(0.01 * 0.01, 0.1 * 0.1, 0.1 * 0.1).asDiagonal();
+  m.bounded = true;
+  m.half_span = Eigen::Vector2d(0.3, 10.0);
+  return m;
+}
+
+KalmanState prior_at_origin(double sigma) {
+  KalmanState s;
+  s.P.topLeftCorner<3, 3>() = sigma * sigma * Eigen::Matrix3d::Identity();
+  return s;
+}
+
+// The posterior's mean and variance along y, by numerical integration of the prior times the
+// flat likelihood.
+std::pair<double, double> truncated_moments(double mu, double sigma, double lo, double hi) {
+  double w = 0, m1 = 0, m2 = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const double y = lo + (hi - lo) * (i + 0.5) / n;
+    const double p = std::exp(-0.5 * std::pow((y - mu) / sigma, 2));
+    w += p;
+    m1 += p * y;
+    m2 += p * y * y;
+  }
+  return {m1 / w, m2 / w - (m1 / w) * (m1 / w)};
+}
+
+TEST(KalmanFilter, BoundedMeasurementWellInsideItsSpanLeavesTheCentreAcrossUnchanged) {
+  KalmanState s = prior_at_origin(0.02);
+  KalmanFilter::correct(s, bounded_at({0.01, -0.05, 0.0}));
+  // Across: the prior lies 12 sigma inside the span's edge, so nothing moves and nothing shrinks.
+  EXPECT_NEAR(s.x[1], 0.0, 1e-9);
+  EXPECT_NEAR(s.P(1, 1), 0.02 * 0.02, 1e-9);
+  // Along the line of sight R applies: the usual Kalman update.
+  const double k = 0.02 * 0.02 / (0.02 * 0.02 + 0.01 * 0.01);
+  EXPECT_NEAR(s.x[0], 0.01 * k, 1e-9);
+  EXPECT_NEAR(s.P(0, 0), 0.02 * 0.02 * (1 - k), 1e-9);
+  // A Gaussian about the span's middle would have pulled the centre towards it.
+  KalmanState g = prior_at_origin(0.02);
+  Measurement m = bounded_at({0.01, -0.05, 0.0});
+  m.bounded = false;
+  KalmanFilter::correct(g, m);
+  EXPECT_LT(g.x[1], -0.001);
+}
+
+TEST(KalmanFilter, BoundedMeasurementNearItsEdgeMatchesTheTruncatedPrior) {
+  for (const double z : {0.25, 0.28, 0.295}) {
+    KalmanState s = prior_at_origin(0.05);
+    KalmanFilter::correct(s, bounded_at({0.0, z, 0.0}));
+    // The span [z - 0.3, z + 0.3] cuts the prior's lower tail at z - 0.3 (1, 0.4 and 0.1 sigma).
+    const auto [mean, var] = truncated_moments(0.0, 0.05, z - 0.3, z + 0.3);
+    EXPECT_NEAR(s.x[1], mean, 1e-6) << z;
+    EXPECT_NEAR(s.P(1, 1), var, 1e-6) << z;
+    EXPECT_GT(s.x[1], 0.0) << z;
+  }
+}
+
+TEST(KalmanFilter, BoundedMeasurementThePriorContradictsIsGaussian) {
+  // The prior's mean lies outside the span on both axes: the Gaussian R, as if unbounded.
+  KalmanState a = prior_at_origin(0.05), b = a;
+  Measurement m = bounded_at({0.0, 0.4, -0.4});
+  m.half_span = Eigen::Vector2d(0.3, 0.3);
+  KalmanFilter::correct(a, m);
+  m.bounded = false;
+  KalmanFilter::correct(b, m);
+  EXPECT_NEAR((a.x - b.x).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((a.P - b.P).norm(), 0.0, 1e-12);
 }
 
 }  // namespace

@@ -51,6 +51,7 @@ TEST(TrackerConfigYaml, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(f.ground_margin_sigma, d.ground_margin_sigma);
   EXPECT_EQ(f.accel_psd, d.accel_psd);
   EXPECT_EQ(f.measurement_floor, d.measurement_floor);
+  EXPECT_EQ(f.flat_coverage, d.flat_coverage);
   EXPECT_EQ(f.fixed_lag_s, d.fixed_lag_s);
   EXPECT_EQ(f.initial_pos_sigma, d.initial_pos_sigma);
   EXPECT_EQ(f.initial_vel_sigma, d.initial_vel_sigma);
@@ -96,7 +97,7 @@ TEST(TrackerConfigYaml, ShippedFileHoldsTheDefaults) {
 TEST(TrackerConfigYaml, OverridesOnlyTheGivenKeys) {
   const TrackerConfig c = parse_tracker_config(
       "mode: fixed\nfixed_hz: 5\nsensor: {model: avia, pitch_deg: 10, ground_z: -1.2}\n"
-      "streams: {mf: {min_points: 12}}\nextraction: {motion_compensation: false}\n",
+      "streams: {mf: {min_points: 12}}\nextraction: {motion_compensation: false}\nfusion: {flat_coverage: false}\n",
       "test.yaml");
   EXPECT_EQ(c.mode, TrackerMode::fixed);
   EXPECT_EQ(c.fixed_hz, 5.0);
@@ -108,6 +109,7 @@ TEST(TrackerConfigYaml, OverridesOnlyTheGivenKeys) {
   EXPECT_EQ(c.mf.max_integration_s, TrackerConfig{}.mf.max_integration_s);
   EXPECT_FALSE(c.motion_compensation);
   EXPECT_TRUE(c.surface_bias_correction);
+  EXPECT_FALSE(c.flat_coverage);
 }
 
 void expect_error(const std::string& text, const std::string& key, const std::string& problem) {

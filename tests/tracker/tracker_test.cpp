@@ -512,6 +512,37 @@ TEST(Tracker, LargeBoxTargetWithTheAviaRosette) {
   EXPECT_GE(r.metrics.persistence, 0.99);
 }
 
+// The same drone 20-35 deg off the Avia's axis, where the rosette's petals sweep over it slowly:
+// frame after frame they cover the same strip of it, and a Gaussian about each frame's covered
+// span pulls the track to that strip. The flat likelihood over where the outline fits around the
+// span keeps it off, in every draw (the same recording with the switch on and off).
+TEST(Tracker, FlatCoverageKeepsALargeDroneOffTheStripTheRosetteCovers) {
+  double sum_on = 0, sum_off = 0;
+  for (std::uint64_t seed : {1, 2, 3}) {
+    Scenario sc = make_scenario(
+        make_waypoints({{5, 2, 0.8}, {6, 3, 1.2}, {5, 3.5, 0.6}, {4.5, 2, 1.0}}, {0.8, 0.8, 0.8}, 2.0), seed);
+    sc.sensor.model = SensorModel::avia;
+    sc.target.shape = make_box_shape({0.5, 0.5, 0.3}, 0.3);
+    TrackerConfig on = avia_config();
+    on.target_size = sc.target.shape.extents();
+    on.target_fill = 1.0;
+    TrackerConfig off = on;
+    off.flat_coverage = false;
+    const auto chunks = record(sc);
+    const FlightRun a = fly(sc, on, chunks), b = fly(sc, off, chunks);
+    std::printf(
+        "seed %d: large box off the Avia's axis, flat coverage on: ATE RMSE %.4f m persistence %.4f; "
+        "off: %.4f m, %.4f\n",
+        static_cast<int>(seed), a.metrics.ate_rmse_m, a.metrics.persistence, b.metrics.ate_rmse_m,
+        b.metrics.persistence);
+    EXPECT_LT(a.metrics.ate_rmse_m, b.metrics.ate_rmse_m);
+    EXPECT_GE(a.metrics.persistence, 0.99);
+    sum_on += a.metrics.ate_rmse_m;
+    sum_off += b.metrics.ate_rmse_m;
+  }
+  EXPECT_LT(sum_on, 0.9 * sum_off);
+}
+
 // A dark Tello (reflectivity 0.1) hovering 13 m from an Avia returns a point or two per frame:
 // single points still update the filter (with the whole MAV as their uncertainty), so the track
 // is neither lost nor wanders.

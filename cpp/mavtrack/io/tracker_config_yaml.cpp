@@ -133,10 +133,13 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                     if (k == "ground_margin_sigma") c.ground_margin_sigma = r.non_negative(v, p);
                   });
           } else if (key == "fusion") {
-            r.map(n, path, {"accel_psd", "measurement_floor", "fixed_lag_s", "initial_pos_sigma", "initial_vel_sigma"},
+            r.map(n, path,
+                  {"accel_psd", "measurement_floor", "flat_coverage", "fixed_lag_s", "initial_pos_sigma",
+                   "initial_vel_sigma"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
                     if (k == "accel_psd") c.accel_psd = r.positive(v, p);
                     if (k == "measurement_floor") c.measurement_floor = r.non_negative(v, p);
+                    if (k == "flat_coverage") c.flat_coverage = r.boolean(v, p);
                     if (k == "fixed_lag_s") c.fixed_lag_s = r.non_negative(v, p);
                     if (k == "initial_pos_sigma") c.initial_pos_sigma = r.positive(v, p);
                     if (k == "initial_vel_sigma") c.initial_vel_sigma = r.positive(v, p);

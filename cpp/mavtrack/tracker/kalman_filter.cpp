@@ -2,6 +2,8 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 
 namespace mavtrack {
 
@@ -54,7 +56,50 @@ void KalmanFilter::apply(KalmanState& s, const Measurement& m, double* nis) cons
   correct(s, m, nis);
 }
 
-void KalmanFilter::correct(KalmanState& s, const Measurement& m, double* nis) {
+Measurement KalmanFilter::gaussian_equivalent(const KalmanState& prior, const Measurement& m) {
+  if (!m.bounded || m.velocity) return m;
+  // A variance no update notices: the prior already lies well inside the span.
+  constexpr double kNoInformation = 1e4;
+  const Eigen::Matrix3d& B = m.basis;
+  const Eigen::Vector3d zl = B.transpose() * m.z;
+  const Eigen::Vector3d rl = (B.transpose() * m.R * B).diagonal();
+  Eigen::Vector3d z_eq = zl, r_eq = rl;
+  const auto pdf = [](double x) { return std::exp(-0.5 * x * x) / std::sqrt(2.0 * std::numbers::pi); };
+  const auto upper_tail = [](double x) { return 0.5 * std::erfc(x / std::numbers::sqrt2); };
+  for (int k = 1; k < 3; ++k) {
+    const Eigen::Vector3d b = B.col(k);
+    const double mu = b.dot(prior.p());
+    const double var = b.dot(prior.P.topLeftCorner<3, 3>() * b);
+    const double sd = std::sqrt(var);
+    if (!(sd > 0)) continue;
+    // The prior truncated to the span: a truncated normal's mean and variance. A prior whose
+    // mean lies outside the span contradicts it: the Gaussian R then (a hard bound would pin the
+    // track to the span's edge, however unlikely the prior makes it).
+    const double lo = (zl[k] - m.half_span[k - 1] - mu) / sd, hi = (zl[k] + m.half_span[k - 1] - mu) / sd;
+    if (!(lo <= 0 && hi >= 0)) continue;
+    const double mass = 1.0 - upper_tail(-lo) - upper_tail(hi);
+    if (!(mass > 1e-12)) continue;
+    const double d = (pdf(lo) - pdf(hi)) / mass;
+    const double mean = mu + sd * d;
+    const double post = var * std::max(1.0 + (lo * pdf(lo) - hi * pdf(hi)) / mass - d * d, 1e-12);
+    if (post >= var * (1.0 - 1e-9)) {
+      z_eq[k] = mu;
+      r_eq[k] = kNoInformation;
+      continue;
+    }
+    // The measurement (z, r) whose Kalman update of N(mu, var) has this mean and variance.
+    r_eq[k] = std::min(var * post / (var - post), kNoInformation);
+    z_eq[k] = mu + (mean - mu) * (var + r_eq[k]) / var;
+  }
+  Measurement g = m;
+  g.bounded = false;
+  g.z = B * z_eq;
+  g.R = B * r_eq.asDiagonal() * B.transpose();
+  return g;
+}
+
+void KalmanFilter::correct(KalmanState& s, const Measurement& bounded, double* nis) {
+  const Measurement m = gaussian_equivalent(s, bounded);
   // H = [I 0] (position) or [0 I] (velocity): the innovation covariance is that block plus R.
   const int at = m.velocity ? 3 : 0;
   const Eigen::Vector3d y = m.z - s.x.segment<3>(at);

@@ -20,6 +20,13 @@ struct Measurement {
   Eigen::Vector3d z = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   bool velocity = false;
+  /// A position known across the line of sight only to lie within a span: along `basis` columns
+  /// 1 and 2 (column 0 is the line of sight) the MAV's centre lies anywhere within +-`half_span`
+  /// of z, with equal likelihood. Fused by matching the posterior's moments under the prior;
+  /// along the line of sight, and where the prior's mean lies outside the span, R is used.
+  bool bounded = false;
+  Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
+  Eigen::Vector2d half_span = Eigen::Vector2d::Zero();
 };
 
 /// State (position, velocity) and covariance at a time.
@@ -72,6 +79,9 @@ class KalmanFilter {
   static KalmanState propagate(KalmanState s, TimeNs t, double q);
   /// The update of `s` (at m.t) with `m`; `nis`, if given, receives the normalised innovation.
   static void correct(KalmanState& s, const Measurement& m, double* nis = nullptr);
+  /// The Gaussian measurement whose update of `prior` gives the mean and variance that a bounded
+  /// measurement's flat likelihood gives, axis by axis (`m` itself when not bounded).
+  static Measurement gaussian_equivalent(const KalmanState& prior, const Measurement& m);
 
   /// White-acceleration transition and process noise over dt.
   static void transition(double dt, double q, Matrix6d& F, Matrix6d& Q);
