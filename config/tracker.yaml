@@ -45,7 +45,7 @@ extraction:
 fusion:
   accel_psd: 1.0                 # white-acceleration spectral density (m^2/s^3): a^2 dt, a = 3 m/s^2, dt = 0.1 s
   measurement_floor: 0.01        # unmodelled centroid shape error, 1 sigma (m)
-  flat_coverage: true            # dense frames: centre anywhere the outline fits around the covered span (not Gaussian)
+  flat_coverage: true            # dense frame covering part of the MAV: centre anywhere its outline fits around the span
   fixed_lag_s: 0.25              # out-of-order window (> the longest MF frame)
   initial_pos_sigma: 0.05        # uncertainty of the initial position (m)
   initial_vel_sigma: 1.0         # uncertainty of the initial velocity (m/s)

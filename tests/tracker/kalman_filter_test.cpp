@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <limits>
 #include <random>
 
 namespace mavtrack {
@@ -242,6 +243,21 @@ TEST(KalmanFilter, BoundedMeasurementThePriorContradictsIsGaussian) {
   KalmanFilter::correct(b, m);
   EXPECT_NEAR((a.x - b.x).norm(), 0.0, 1e-12);
   EXPECT_NEAR((a.P - b.P).norm(), 0.0, 1e-12);
+}
+
+TEST(KalmanFilter, BoundedMeasurementWithAnInfiniteSpanIsGaussianOnThatAxis) {
+  KalmanState a = prior_at_origin(0.05), b = a;
+  Measurement m = bounded_at({0.0, -0.05, 0.0});
+  m.half_span = Eigen::Vector2d(std::numeric_limits<double>::infinity(), 10.0);
+  KalmanFilter::correct(a, m);
+  m.bounded = false;
+  KalmanFilter::correct(b, m);
+  EXPECT_NEAR(a.x[1], b.x[1], 1e-12);
+  EXPECT_NEAR(a.P(1, 1), b.P(1, 1), 1e-12);
+  EXPECT_LT(a.x[1], -0.005);
+  // The other axis is bounded (and wide): unchanged, unlike the Gaussian's.
+  EXPECT_NEAR(a.P(2, 2), 0.05 * 0.05, 1e-9);
+  EXPECT_LT(b.P(2, 2), 0.05 * 0.05 * 0.99);
 }
 
 }  // namespace

@@ -67,6 +67,7 @@ Measurement KalmanFilter::gaussian_equivalent(const KalmanState& prior, const Me
   const auto pdf = [](double x) { return std::exp(-0.5 * x * x) / std::sqrt(2.0 * std::numbers::pi); };
   const auto upper_tail = [](double x) { return 0.5 * std::erfc(x / std::numbers::sqrt2); };
   for (int k = 1; k < 3; ++k) {
+    if (!std::isfinite(m.half_span[k - 1])) continue;
     const Eigen::Vector3d b = B.col(k);
     const double mu = b.dot(prior.p());
     const double var = b.dot(prior.P.topLeftCorner<3, 3>() * b);

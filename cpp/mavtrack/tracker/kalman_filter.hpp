@@ -22,8 +22,9 @@ struct Measurement {
   bool velocity = false;
   /// A position known across the line of sight only to lie within a span: along `basis` columns
   /// 1 and 2 (column 0 is the line of sight) the MAV's centre lies anywhere within +-`half_span`
-  /// of z, with equal likelihood. Fused by matching the posterior's moments under the prior;
-  /// along the line of sight, and where the prior's mean lies outside the span, R is used.
+  /// of z, with equal likelihood (an infinite half span leaves that axis to R). Fused by
+  /// matching the posterior's moments under the prior; along the line of sight, and where the
+  /// prior's mean lies outside the span, R is used.
   bool bounded = false;
   Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
   Eigen::Vector2d half_span = Eigen::Vector2d::Zero();

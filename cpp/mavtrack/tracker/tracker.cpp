@@ -730,20 +730,29 @@ void Tracker::run_frame(Stream& s) {
     m.z = ex.centroid;
     m.R = measurement_covariance(ex, distance);
     if (config_.flat_coverage && density_.expected_points(distance, s.integration_s, pred.v().norm()) >= s.min_points) {
-      // A dense frame (the pattern puts the stream's count on the MAV or more) holds returns
-      // along the few scan lines that crossed the MAV, and a rosette's next frames cross the same
-      // part of a large MAV again: their errors across the line of sight are shared, frame after
-      // frame. A Gaussian about each frame's span would pull the track to that part; a flat
-      // likelihood only keeps the centre where the MAV's outline (its widest, the yaw being
-      // unknown) still fits around the span. The span's ends are blurred by the points' angular
-      // noise and by the smear a 1-sigma velocity error leaves over the frame. Sparse frames are
-      // independent samples of the MAV, and the Gaussian keeps their information.
+      // A dense frame (the pattern puts the stream's count on the MAV or more) whose span across
+      // the line of sight is shorter than the MAV's narrowest outline covers it along the few
+      // scan lines that crossed it, and a rosette's next frames cross the same part of a large
+      // MAV again: their errors across the line of sight are shared, frame after frame. A
+      // Gaussian about each frame's span would pull the track to that part; a flat likelihood
+      // only keeps the centre where the MAV's outline (its widest, the yaw being unknown) still
+      // fits around the span. The span's ends are blurred by the points' angular noise and by
+      // the smear a 1-sigma velocity error leaves over the frame. Sparse frames are independent
+      // samples of the MAV and a frame spanning its outline locates it: the Gaussian holds.
       const Eigen::Vector3d W = projected_extent(ex.los_basis.col(0), distance);
+      const Eigen::Vector3d& sz = config_.target_size;
+      const double sin_e = std::abs(ex.los_basis(2, 0)), cos_e = std::sqrt(std::max(0.0, 1.0 - sin_e * sin_e));
+      const double side = std::min(sz.x(), sz.y());
+      const Eigen::Vector2d narrowest(side, sz.z() * cos_e + side * sin_e);
       const double edge = 2.0 * distance * deg_to_rad(spec_->angular_noise_deg) +
                           0.5 * std::sqrt(pred.P.bottomRightCorner<3, 3>().trace()) * s.integration_s;
-      m.bounded = true;
       m.basis = ex.los_basis;
-      for (int k = 0; k < 2; ++k) m.half_span[k] = 0.5 * std::max(W[k + 1] - ex.extent[k + 1], 0.0) + edge;
+      for (int k = 0; k < 2; ++k) {
+        const double covered = ex.extent[k + 1];
+        m.half_span[k] =
+            covered < narrowest[k] ? 0.5 * (W[k + 1] - covered) + edge : std::numeric_limits<double>::infinity();
+        m.bounded = m.bounded || covered < narrowest[k];
+      }
     }
     // Innovation test against the prediction at the measurement's time.
     const KalmanState at = kf_.predict(m.t);

@@ -87,8 +87,9 @@ struct TrackerConfig {
   /// a ~ 3 m/s^2, and measurements come every dt ~ 0.1 s (HF and MF together), so q ~ 1.
   double accel_psd = 1.0;
   double measurement_floor = 0.01;  ///< unmodelled shape error of one centroid, 1 sigma (m)
-  /// Across the line of sight, a flat likelihood over where the MAV's outline fits around the
-  /// covered span (instead of a Gaussian about the span's middle).
+  /// Across the line of sight, for a dense frame covering only part of the MAV: a flat
+  /// likelihood over where its outline fits around the covered span (instead of a Gaussian
+  /// about the span's middle).
   bool flat_coverage = true;
   double fixed_lag_s = 0.25;        ///< out-of-order window: > the longest MF frame (0.2 s)
   double initial_pos_sigma = 0.05;  ///< uncertainty of the position given to initialize() (m)
