@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+
+#include "mavtrack/tracker/density_model.hpp"
 
 namespace mavtrack {
 namespace {
@@ -141,6 +144,30 @@ TEST(Extraction, MotionCompensationStampsAtTheMeanTime) {
     } else {
       EXPECT_GT(std::sqrt(r.spread(1, 1)), 0.04);
     }
+  }
+}
+
+// The lost search takes a MAV-sized cluster with about the count the density model expects at its
+// range, not one with many times more: a compact part of a larger object (a person's legs).
+TEST(Extraction, ReacquisitionPassesOverAClusterWithFarMoreReturnsThanTheMav) {
+  TrackerConfig cfg;
+  Extractor ex(cfg);
+  const SensorSpec& spec = sensor_spec(SensorModel::horizon);
+  const DensityModel density(spec, cfg.target_size);
+  const Eigen::Vector3d mav(5, 0, 1);
+  ReacquireInput in;
+  in.center = mav + Eigen::Vector3d(0, 0.2, 0);
+  in.radius = 1.0;
+  in.cov = 0.2 * 0.2 * Eigen::Matrix3d::Identity();
+  in.density = &density;
+  in.integration_s = 0.05;
+  const double expected = density.expected_points(5.0, in.integration_s, 0.0);
+  ASSERT_GT(expected, 4.0);
+  for (const double ratio : {1.0, 3.0, 8.0}) {
+    std::vector<WorldPoint> pts;
+    add_mav(pts, mav, static_cast<int>(std::lround(ratio * expected)), 0, 50'000'000);
+    const Extraction& r = ex.reacquire(pts, in);
+    EXPECT_EQ(r.found, ratio <= cfg.acquisition.max_count_ratio) << ratio;
   }
 }
 

@@ -286,12 +286,16 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
     n_outer += shell_count(c, (in.center + c - in.sensor_origin).normalized(), outer2, depth_tol);
     const bool mav_sized = is_mav_sized(n, n_outer);
     int needed = in.min_points;
+    // A cluster with many more returns than the MAV gives at its range is a larger object (the
+    // legs of a person walking past the lost MAV are MAV-sized and compact), as in acquisition.
+    bool too_many = false;
     if (in.density) {
       const double d = (in.center + c - in.sensor_origin).norm();
       const double expected = in.density->expected_points(d, in.integration_s, 0.0);
       needed = std::max(in.min_points, static_cast<int>(std::ceil(0.25 * expected)));
+      too_many = n > config_->acquisition.max_count_ratio * std::max(expected, 1.0);
     }
-    if (n < needed || !mav_sized || in.center.z() + c.z() < in.min_z ||
+    if (n < needed || too_many || !mav_sized || in.center.z() + c.z() < in.min_z ||
         (!in.accept_ground_noise && only_ground_noise(c, rc2)))
       continue;
     ++candidates;
