@@ -169,6 +169,13 @@ TEST(Extraction, ReacquisitionPassesOverAClusterWithFarMoreReturnsThanTheMav) {
     const Extraction& r = ex.reacquire(pts, in);
     EXPECT_EQ(r.found, ratio <= cfg.acquisition.max_count_ratio) << ratio;
   }
+  // A short frame of a pattern's dense part: 8 returns where the field-of-view average expects
+  // about one are still the MAV (the bound starts from the stream's minimum count, 4).
+  in.integration_s = 0.01;
+  ASSERT_LT(cfg.acquisition.max_count_ratio * density.expected_points(5.0, in.integration_s, 0.0), 8.0);
+  std::vector<WorldPoint> pts;
+  add_mav(pts, mav, 8, 0, 10'000'000);
+  EXPECT_TRUE(ex.reacquire(pts, in).found);
 }
 
 TEST(GroundModel, FindsTheLowestDenseLayerDespiteAWall) {

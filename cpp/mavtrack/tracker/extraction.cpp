@@ -288,12 +288,16 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
     int needed = in.min_points;
     // A cluster with many more returns than the MAV gives at its range is a larger object (the
     // legs of a person walking past the lost MAV are MAV-sized and compact), as in acquisition.
+    // The count is bounded from the larger of the model's count and the stream's minimum: the
+    // model is a field-of-view average, and a frame of a pattern's dense part holds several times
+    // the average on a small MAV (8 returns of a Tello 6.8 m from a Horizon in 10 ms, ~1 expected).
     bool too_many = false;
     if (in.density) {
       const double d = (in.center + c - in.sensor_origin).norm();
       const double expected = in.density->expected_points(d, in.integration_s, 0.0);
       needed = std::max(in.min_points, static_cast<int>(std::ceil(0.25 * expected)));
-      too_many = n > config_->acquisition.max_count_ratio * std::max(expected, 1.0);
+      too_many =
+          n > config_->acquisition.max_count_ratio * std::max(expected, static_cast<double>(in.stream_min_points));
     }
     if (n < needed || too_many || !mav_sized || in.center.z() + c.z() < in.min_z ||
         (!in.accept_ground_noise && only_ground_noise(c, rc2)))

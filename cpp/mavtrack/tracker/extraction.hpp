@@ -60,9 +60,10 @@ struct ReacquireInput {
   Eigen::Matrix3d cov = Eigen::Matrix3d::Identity();  ///< predicted position covariance (m^2)
   Eigen::Vector3d sensor_origin = Eigen::Vector3d::Zero();
   double point_sigma = 0.02;
-  /// A candidate needs min(stream_min_points, max(min_points, half the count `density` expects at
-  /// its own range over integration_s)): a MAV 1 m from the sensor returns hundreds of points,
-  /// so two points there are clutter.
+  /// A candidate needs max(min_points, a quarter of the count `density` expects at its own range
+  /// over integration_s): a MAV 1 m from the sensor returns hundreds of points, so two points
+  /// there are clutter. It may hold at most the acquisition's max_count_ratio x the larger of
+  /// that count and stream_min_points: more is a larger object.
   int min_points = 2;
   int stream_min_points = 4;
   const DensityModel* density = nullptr;
