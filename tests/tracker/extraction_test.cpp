@@ -178,6 +178,63 @@ TEST(Extraction, ReacquisitionPassesOverAClusterWithFarMoreReturnsThanTheMav) {
   EXPECT_TRUE(ex.reacquire(pts, in).found);
 }
 
+// While tracking, a MAV-sized cluster with far more returns than the MAV gives (the count bound
+// the tracker sets from the density model) is a part of a larger object: the gate's next cluster
+// is taken instead.
+TEST(Extraction, AClusterWithFarMoreReturnsThanTheMavGivesIsPassedOver) {
+  TrackerConfig cfg;
+  Extractor ex(cfg);
+  std::vector<WorldPoint> pts;
+  const Eigen::Vector3d mav(5, 0, 1), part = mav + Eigen::Vector3d(0, 0.45, 0);
+  add_mav(pts, mav, 12, 0, 50'000'000);
+  add_mav(pts, part, 60, 0, 50'000'000, Eigen::Vector3d::Zero(), 2);
+  std::sort(pts.begin(), pts.end(), [](const WorldPoint& a, const WorldPoint& b) { return a.t < b.t; });
+  ExtractionInput in;
+  in.p_pred = part;
+  in.t_ref = 25'000'000;
+  in.gate_radius = 0.7;
+  in.point_sigma = 0.01;
+  ASSERT_TRUE(ex.extract(pts, in).found);
+  EXPECT_EQ(ex.extract(pts, in).points, 60);  // nearest the prediction
+  in.max_points = 40;
+  const Extraction& r = ex.extract(pts, in);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.points, 12);
+  EXPECT_EQ(r.oversized, 1);
+}
+
+// The lost search's size test across the line of sight: a compact strip taller than the MAV's
+// outline seen from the sensor (what a frame covers of a crate the static-scene model has not
+// learned yet) is refused, while a MAV smeared by its own motion at up to the top speed is not.
+TEST(Extraction, ReacquisitionPassesOverAClusterTallerThanTheMavSeenFromTheSensor) {
+  TrackerConfig cfg;
+  const SensorSpec& spec = sensor_spec(SensorModel::horizon);
+  Extractor ex(cfg);
+  const Eigen::Vector3d mav(5, 0, 1);
+  ReacquireInput in;
+  in.center = mav + Eigen::Vector3d(0, 0.2, 0);
+  in.radius = 1.0;
+  in.cov = 0.2 * 0.2 * Eigen::Matrix3d::Identity();
+  in.integration_s = 0.05;
+  std::vector<WorldPoint> strip;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (int k = 0; k < 20; ++k)
+    strip.push_back({(mav + Eigen::Vector3d(-0.049, 0.04 * u(rng), 0.25 * u(rng))).cast<float>(), k * 2'500'000});
+  EXPECT_TRUE(ex.reacquire(strip, in).found);  // without the test: as compact as the MAV
+  in.footprint_rad = deg_to_rad(std::max(spec.beam_div_h_deg, spec.beam_div_v_deg));
+  in.noise_rad = 6.0 * deg_to_rad(spec.angular_noise_deg);
+  in.max_speed = cfg.max_speed;
+  in.slice_s = 0.01;
+  const Extraction& r = ex.reacquire(strip, in);
+  EXPECT_FALSE(r.found);
+  EXPECT_EQ(r.oversized, 1);
+  // A Tello crossing the line of sight at 6 m/s spans 0.4 m over the frame, 0.16 m per slice.
+  std::vector<WorldPoint> fast;
+  add_mav(fast, mav, 20, 0, 50'000'000, Eigen::Vector3d(0, 6.0, 0));
+  EXPECT_TRUE(ex.reacquire(fast, in).found);
+}
+
 TEST(GroundModel, FindsTheLowestDenseLayerDespiteAWall) {
   GroundModel g;
   std::mt19937_64 rng(5);

@@ -639,6 +639,28 @@ TEST(Tracker, LoneWallReturnsAreWeighedAgainstTheClutterAroundThem) {
   }
 }
 
+// The adversity scenario crate_start in three draws: a dark 0.54 m drone starts hidden behind a
+// crate 16 m out, the track is lost within 0.4 s, and its search region reaches the crate 9 m
+// nearer within 1.5 s. Learning the static scene only 2.5 m beyond the region, the crate was still
+// foreground when the region reached it, and the search took the part of it a frame covered: the
+// track sat on the crate for the rest of the flight (8 m RMSE, persistence 0.04). Learned ahead
+// of the region's growth, the crate is background by then and the drone is found when it appears.
+TEST(Tracker, ALostSearchFindsTheScenePartsItReachesAlreadyLearned) {
+  Scenario sc =
+      load_scenario(std::filesystem::path(MAVTRACK_SOURCE_DIR) / "config/scenarios/adversity/crate_start.yaml");
+  for (const std::uint64_t seed : {1, 2, 3}) {
+    sc.seed = seed;
+    const EvalResult r = evaluate(sc, config_for_scenario(sc, TrackerConfig{}));
+    std::printf(
+        "crate_start seed %d: ATE RMSE %.4f m  max %.3f m  persistence %.4f (oracle %.4f)  false track %.2f s\n",
+        static_cast<int>(seed), r.metrics.ate_rmse_m, r.metrics.max_error_m, r.metrics.persistence,
+        r.return_bound.oracle_persistence, r.metrics.false_track_s);
+    EXPECT_GE(r.metrics.persistence, 0.75);
+    EXPECT_LE(r.metrics.false_track_s, 0.1);
+    EXPECT_LE(r.metrics.ate_rmse_m, 0.08);
+  }
+}
+
 TEST(Tracker, ReturnsOutOfTimeOrderAreDroppedAsIfNeverSent) {
   // The prefilter tests returns in blocks and skips whole blocks far from the MAV; a return older
   // than one already seen must still be dropped exactly as the per-return rule says, wherever it

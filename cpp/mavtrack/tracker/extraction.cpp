@@ -20,6 +20,14 @@ bool is_mav_sized(int inside, int within_twice) {
   return within_twice - inside <= std::max(1, inside / 2);
 }
 
+Eigen::Vector3d projected_extent(const Eigen::Vector3d& size, const Eigen::Vector3d& los, double distance,
+                                 double footprint_rad) {
+  const double cos_e = std::hypot(los.x(), los.y()), sin_e = std::abs(los.z());
+  const double diag_h = std::hypot(size.x(), size.y());  // widest horizontal outline over the yaw
+  const double foot = distance * footprint_rad;
+  return {diag_h * cos_e + size.z() * sin_e + foot, diag_h + foot, size.z() * cos_e + diag_h * sin_e + foot};
+}
+
 double visible_surface_offset(const Eigen::Vector3d& size, const Eigen::Vector3d& los) {
   // Each visible face i contributes its projected area A_i |u_i| and sits (s_i / 2)|u_i| nearer
   // than the centre along the line of sight u; the visible points' centroid is the area-weighted
@@ -99,7 +107,7 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     n_outer += shell_count(c, (in.p_pred + c - in.sensor_origin).normalized(), outer2, depth_tol);
     // The same size test as reacquisition: a patch of a wall or a person has points all around
     // it, a MAV (even a single return of one) has an (almost) empty neighbourhood.
-    if (!is_mav_sized(n, n_outer)) {
+    if (!is_mav_sized(n, n_outer) || n > in.max_points) {
       if (!found) ++r.oversized;
       continue;
     }
@@ -302,6 +310,23 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
     if (n < needed || too_many || !mav_sized || in.center.z() + c.z() < in.min_z ||
         (!in.accept_ground_noise && only_ground_noise(c, rc2)))
       continue;
+    if (std::isfinite(in.noise_rad)) {
+      const Eigen::Vector3d los = in.center + c - in.sensor_origin;
+      const double d = los.norm();
+      const Eigen::Vector3d W = projected_extent(config_->target_size, los / d, d, in.footprint_rad);
+      // Over a slice the smear is small; over the whole frame the span holds all the MAV's
+      // returns (a pattern may cover a larger object only in part within a slice).
+      const Eigen::Vector2d whole = sliced_extent(c, rc2, in.center, in.sensor_origin, in.integration_s);
+      const Eigen::Vector2d sliced = sliced_extent(c, rc2, in.center, in.sensor_origin, in.slice_s);
+      const auto wider = [&](const Eigen::Vector2d& span, double duration) {
+        const double slack = d * in.noise_rad + in.max_speed * duration;
+        return span.x() > W.y() + slack || span.y() > W.z() + slack;
+      };
+      if (wider(whole, in.integration_s) || wider(sliced, in.slice_s)) {
+        ++r.oversized;
+        continue;
+      }
+    }
     ++candidates;
     const double m = c.dot(S_inv * c);
     if (m > in.max_mahalanobis) continue;  // the motion model cannot explain it
@@ -314,6 +339,33 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
   if (candidates == 0) return r;
   finalize(best_c, rc2, in.center, Eigen::Vector3d::Zero(), 0, false, in.sensor_origin, in.point_sigma);
   return r;
+}
+
+Eigen::Vector2d Extractor::sliced_extent(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base,
+                                         const Eigen::Vector3d& sensor_origin, double slice_s) const {
+  const Eigen::Vector3d los = (base + c - sensor_origin).normalized();
+  Eigen::Vector3d h = Eigen::Vector3d::UnitZ().cross(los);
+  h = h.norm() > 1e-6 ? Eigen::Vector3d(h.normalized()) : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d u = los.cross(h);
+  const TimeNs slice = s_to_ns(slice_s);
+  Eigen::Vector2d widest = Eigen::Vector2d::Zero();
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  TimeNs slice_end = std::numeric_limits<TimeNs>::min();
+  // The gated points are in time order: one pass, a new slice at the first point past the last.
+  for (const Gated& g : gated_) {
+    if ((g.p - c).squaredNorm() > rc2) continue;
+    if (g.t >= slice_end) {
+      if (hi.x() >= lo.x()) widest = widest.cwiseMax(hi - lo);
+      lo.setConstant(std::numeric_limits<double>::infinity());
+      hi = -lo;
+      slice_end = g.t + slice;
+    }
+    const Eigen::Vector2d q(g.p.dot(h), g.p.dot(u));
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  if (hi.x() >= lo.x()) widest = widest.cwiseMax(hi - lo);
+  return widest;
 }
 
 GroundModel::GroundModel(std::size_t capacity) : ring_(capacity) { scratch_.reserve(capacity); }

@@ -31,6 +31,10 @@ struct ExtractionInput {
   /// Largest extent of the MAV's points across the line of sight (horizontally, upwards; m): a
   /// cluster wider than this is something else (a larger drone, a person) near the MAV.
   Eigen::Vector2d max_extent = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  /// Most returns a cluster of the MAV may hold: a part of a larger object (a person, a crate the
+  /// background model has partly learned) can be MAV-sized, but holds far more returns than the
+  /// MAV gives at its range.
+  int max_points = std::numeric_limits<int>::max();
 };
 
 struct Extraction {
@@ -73,11 +77,26 @@ struct ReacquireInput {
   /// returns' centroid above half its height, the ground's leftover noise returns do not.
   double min_z = -std::numeric_limits<double>::infinity();
   bool accept_ground_noise = false;  ///< as in ExtractionInput
+  /// Size across the line of sight: a candidate's points within any `slice_s` of the frame may
+  /// span at most the MAV's outline seen from the sensor (projected_extent with `footprint_rad`)
+  /// plus `noise_rad` x its range and `max_speed` x slice_s (the smear of a MAV of unknown
+  /// velocity). A larger static object the background model has not learned yet (a crate, a
+  /// column's foot) is MAV-sized by the neighbourhood test when the cluster radius holds all of it.
+  double footprint_rad = 0.0;
+  double noise_rad = std::numeric_limits<double>::infinity();
+  double max_speed = 0.0;
+  double slice_s = 0.01;
 };
 
 /// Size test of a cluster of `inside` points within the cluster radius rc: true when at most
 /// max(1, inside / 2) more points lie within 2 rc of its centre.
 bool is_mav_sized(int inside, int within_twice);
+
+/// Outline (m) of a MAV of full size `size` seen along `los` (unit, world) at `distance`, in the
+/// line-of-sight frame (Extraction::los_basis: depth, across horizontally, across upwards): its
+/// widest horizontal outline over the unknown yaw, plus the beam footprint `footprint_rad`.
+Eigen::Vector3d projected_extent(const Eigen::Vector3d& size, const Eigen::Vector3d& los, double distance,
+                                 double footprint_rad);
 
 /// Offset (m) of the centroid of the visible surface of a box of full size `size` from its
 /// centre, along the line of sight `los` (unit, world), averaged over the box's unknown yaw.
@@ -116,6 +135,10 @@ class Extractor {
   /// Index of the unassigned gated point nearest the prediction (gated_.size() when none), marked
   /// assigned: candidates come in order of distance (the paper's nearest neighbour first).
   std::size_t take_nearest_unassigned();
+  // Largest span across the line of sight (horizontally, upwards) of the gated points within
+  // sqrt(rc2) of `c` (relative to `base`) inside any slice_s of time.
+  Eigen::Vector2d sliced_extent(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base,
+                                const Eigen::Vector3d& sensor_origin, double slice_s) const;
   // Fills result_ from the gated points within sqrt(rc2) of c (relative to `origin_rel`).
   void finalize(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base, const Eigen::Vector3d& v,
                 TimeNs t_ref, bool compensated, const Eigen::Vector3d& sensor_origin, double point_sigma);

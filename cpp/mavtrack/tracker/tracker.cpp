@@ -237,11 +237,7 @@ double Tracker::lost_after_s() const {
 double Tracker::manoeuvre(double since) const { return 0.5 * config_.max_accel * since * since; }
 
 Eigen::Vector3d Tracker::projected_extent(const Eigen::Vector3d& los, double distance) const {
-  const Eigen::Vector3d& sz = config_.target_size;
-  const double cos_e = std::hypot(los.x(), los.y()), sin_e = std::abs(los.z());
-  const double diag_h = std::hypot(sz.x(), sz.y());  // widest horizontal outline over the yaw
-  const double foot = distance * deg_to_rad(std::max(spec_->beam_div_h_deg, spec_->beam_div_v_deg));
-  return {diag_h * cos_e + sz.z() * sin_e + foot, diag_h + foot, sz.z() * cos_e + diag_h * sin_e + foot};
+  return mavtrack::projected_extent(config_.target_size, los, distance, footprint_rad());
 }
 
 Eigen::Matrix3d Tracker::measurement_covariance(const Extraction& ex, double distance) const {
@@ -280,6 +276,15 @@ void Tracker::refresh_reference(TimeNs t) {
   for (const Stream& s : streams_) longest = std::max(longest, s.integration_s);
   // The union of the streams' regions: the widest gate plus the validator's corridor.
   roi_radius_ = gate_radius(pred, longest) + config_.validator.corridor_margin;
+  // The search region of a coasting or lost track grows (up to max_speed): the static scene must
+  // be learned wherever the region will reach within min_static_s, or the region reaches a crate
+  // or a column before it is background and the parts of it a frame covers are MAV-sized.
+  learn_lead_ = config_.background.learn_margin;
+  if (status_ != TrackStatus::tracking) {
+    const KalmanState ahead = kf_.predict(t + s_to_ns(config_.background.min_static_s));
+    learn_lead_ =
+        std::max(learn_lead_, gate_radius(ahead, longest) - gate_radius(pred, longest) + (ahead.p() - pred.p()).norm());
+  }
   const double half_diag = 0.5 * config_.target_size.norm();
   const double d = (ref_p_ - config_.sensor_pose.position).norm();
   // The annulus must exclude the MAV even when the prediction is off by a few sigma.
@@ -480,7 +485,7 @@ void Tracker::insert_slice(std::span<const Point> pts) {
   // known before the MAV reaches it; returns of the MAV itself (near the prediction) are never
   // learned, or a hovering MAV would become background.
   const bool background = config_.background.enabled;
-  const double learn_r = r + (background ? config_.background.learn_margin : 0.0);
+  const double learn_r = r + (background ? learn_lead_ : 0.0);
   const float learn2 = static_cast<float>(learn_r * learn_r);
   const double excl = 0.5 * config_.target_size.norm() + config_.background.exclusion;
   const float excl2 = static_cast<float>(excl * excl);
@@ -678,6 +683,12 @@ void Tracker::run_frame(Stream& s) {
     rq.max_mahalanobis = config_.nis_gate;
     rq.accept_ground_noise = ground_noise_ok;
     if (const auto g = ground_height()) rq.min_z = *g + 0.5 * config_.target_size.z();
+    // The size test across the line of sight of the tracking gate (max_extent below), with the
+    // MAV's top speed for its unknown velocity over a slice of the shortest HF frame.
+    rq.footprint_rad = footprint_rad();
+    rq.noise_rad = 6.0 * deg_to_rad(spec_->angular_noise_deg);
+    rq.max_speed = config_.max_speed;
+    rq.slice_s = config_.hf.min_integration_s;
     exp = &extractor_.reacquire(pts, rq);
   } else {
     ExtractionInput in;
@@ -697,6 +708,12 @@ void Tracker::run_frame(Stream& s) {
       return Eigen::Vector2d(W[1] + slack, W[2] + slack);
     };
     in.max_extent = max_extent(pred, s.integration_s);
+    // The lost search's count bound (Extractor::reacquire), from the prediction's range.
+    const auto max_points = [&](double duration) {
+      const double expected = density_.expected_points(distance, duration, pred.v().norm());
+      return static_cast<int>(2.0 * config_.acquisition.max_count_ratio * std::max(expected, double(s.min_points)));
+    };
+    in.max_points = max_points(s.integration_s);
     exp = &extractor_.extract(pts, in);
     gate = in.gate_radius;
     // MF is the persistent, accurate stream: a dense frame that still covers only part of a
@@ -712,6 +729,7 @@ void Tracker::run_frame(Stream& s) {
       in.v = wide.v();
       in.gate_radius = gate_radius(wide, config_.mf.max_integration_s);
       in.max_extent = max_extent(wide, config_.mf.max_integration_s);
+      in.max_points = max_points(config_.mf.max_integration_s);
       exp = &extractor_.extract(window(wide_from, to), in);
       gate = in.gate_radius;
     }

@@ -117,6 +117,7 @@ class Tracker {
   // The MAV's outline seen along `los` in the line-of-sight frame (Extraction::los_basis), with
   // the beam footprint (m).
   Eigen::Vector3d projected_extent(const Eigen::Vector3d& los, double distance) const;
+  double footprint_rad() const { return deg_to_rad(std::max(spec_->beam_div_h_deg, spec_->beam_div_v_deg)); }
   Eigen::Matrix3d measurement_covariance(const Extraction& ex, double distance) const;
   TimeNs next_event() const;
   /// Runs every frame and validation whose time is at or before t, in time order.
@@ -151,6 +152,7 @@ class Tracker {
   Eigen::Vector3d ref_p_ = Eigen::Vector3d::Zero(), ref_v_ = Eigen::Vector3d::Zero();
   TimeNs ref_t_ = 0;
   double roi_radius_ = 1.0;
+  double learn_lead_ = 0;                                   // learned beyond the region of interest by this (m)
   Eigen::Matrix3d mount_R_ = Eigen::Matrix3d::Identity();   // sensor-to-world at robot yaw 0
   Eigen::Matrix3d cached_R_ = Eigen::Matrix3d::Identity();  // ... at cached_yaw_
   double cached_yaw_ = 0.0;
