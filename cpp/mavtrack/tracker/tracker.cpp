@@ -276,11 +276,11 @@ void Tracker::refresh_reference(TimeNs t) {
   for (const Stream& s : streams_) longest = std::max(longest, s.integration_s);
   // The union of the streams' regions: the widest gate plus the validator's corridor.
   roi_radius_ = gate_radius(pred, longest) + config_.validator.corridor_margin;
-  // The search region of a coasting or lost track grows (up to max_speed): the static scene must
+  // The search region of a lost track grows (up to max_speed): the static scene must
   // be learned wherever the region will reach within min_static_s, or the region reaches a crate
   // or a column before it is background and the parts of it a frame covers are MAV-sized.
   learn_lead_ = config_.background.learn_margin;
-  if (status_ != TrackStatus::tracking) {
+  if (status_ == TrackStatus::lost) {
     const KalmanState ahead = kf_.predict(t + s_to_ns(config_.background.min_static_s));
     learn_lead_ =
         std::max(learn_lead_, gate_radius(ahead, longest) - gate_radius(pred, longest) + (ahead.p() - pred.p()).norm());
