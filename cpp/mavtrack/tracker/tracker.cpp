@@ -711,7 +711,9 @@ void Tracker::run_frame(Stream& s) {
     // The lost search's count bound (Extractor::reacquire), from the prediction's range.
     const auto max_points = [&](double duration) {
       const double expected = density_.expected_points(distance, duration, pred.v().norm());
-      return static_cast<int>(2.0 * config_.acquisition.max_count_ratio * std::max(expected, double(s.min_points)));
+      const double bound = 2.0 * config_.acquisition.max_count_ratio * std::max(expected, double(s.min_points));
+      // Unbounded (also NaN) at a prediction on the sensor itself: no bound then.
+      return bound < std::numeric_limits<int>::max() ? static_cast<int>(bound) : std::numeric_limits<int>::max();
     };
     in.max_points = max_points(s.integration_s);
     exp = &extractor_.extract(pts, in);
