@@ -77,10 +77,10 @@ struct ReacquireInput {
   /// returns' centroid above half its height, the ground's leftover noise returns do not.
   double min_z = -std::numeric_limits<double>::infinity();
   bool accept_ground_noise = false;  ///< as in ExtractionInput
-  /// Size across the line of sight: a candidate's points within any `slice_s` of the frame may
-  /// span at most the MAV's outline seen from the sensor (projected_extent with `footprint_rad`)
-  /// plus `noise_rad` x its range and `max_speed` x slice_s (the smear of a MAV of unknown
-  /// velocity). A larger static object the background model has not learned yet (a crate, a
+  /// Size across the line of sight: a candidate's points over the whole frame (integration_s)
+  /// and within any `slice_s` of it may span at most the MAV's outline seen from the sensor
+  /// (projected_extent with `footprint_rad`) plus `noise_rad` x its range and `max_speed` x that
+  /// duration (the smear of a MAV of unknown velocity). A larger static object the background model has not learned yet (a crate, a
   /// column's foot) is MAV-sized by the neighbourhood test when the cluster radius holds all of it.
   double footprint_rad = 0.0;
   double noise_rad = std::numeric_limits<double>::infinity();

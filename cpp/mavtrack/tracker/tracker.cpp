@@ -708,7 +708,7 @@ void Tracker::run_frame(Stream& s) {
       return Eigen::Vector2d(W[1] + slack, W[2] + slack);
     };
     in.max_extent = max_extent(pred, s.integration_s);
-    // The lost search's count bound (Extractor::reacquire), from the prediction's range.
+    // Twice the lost search's count bound (Extractor::reacquire), from the prediction's range.
     const auto max_points = [&](double duration) {
       const double expected = density_.expected_points(distance, duration, pred.v().norm());
       const double bound = 2.0 * config_.acquisition.max_count_ratio * std::max(expected, double(s.min_points));
