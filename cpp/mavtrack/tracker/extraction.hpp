@@ -80,8 +80,8 @@ struct ReacquireInput {
   /// Size across the line of sight: a candidate's points over the whole frame (integration_s)
   /// and within any `slice_s` of it may span at most the MAV's outline seen from the sensor
   /// (projected_extent with `footprint_rad`) plus `noise_rad` x its range and `max_speed` x that
-  /// duration (the smear of a MAV of unknown velocity). A larger static object the background model has not learned yet (a crate, a
-  /// column's foot) is MAV-sized by the neighbourhood test when the cluster radius holds all of it.
+  /// duration (the smear of a MAV of unknown velocity). A larger static object the background model has not learned yet
+  /// (a crate, a column's foot) is MAV-sized by the neighbourhood test when the cluster radius holds all of it.
   double footprint_rad = 0.0;
   double noise_rad = std::numeric_limits<double>::infinity();
   double max_speed = 0.0;
