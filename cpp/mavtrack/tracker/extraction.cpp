@@ -316,8 +316,8 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
       const Eigen::Vector3d W = projected_extent(config_->target_size, los / d, d, in.footprint_rad);
       // Over a slice the smear is small; over the whole frame the span holds all the MAV's
       // returns (a pattern may cover a larger object only in part within a slice).
-      const Eigen::Vector2d whole = sliced_extent(c, rc2, in.center, in.sensor_origin, in.integration_s);
-      const Eigen::Vector2d sliced = sliced_extent(c, rc2, in.center, in.sensor_origin, in.slice_s);
+      Eigen::Vector2d whole, sliced;
+      spans_across(c, rc2, in.center, in.sensor_origin, in.slice_s, whole, sliced);
       const auto wider = [&](const Eigen::Vector2d& span, double duration) {
         const double slack = d * in.noise_rad + in.max_speed * duration;
         return span.x() > W.y() + slack || span.y() > W.z() + slack;
@@ -341,31 +341,35 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
   return r;
 }
 
-Eigen::Vector2d Extractor::sliced_extent(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base,
-                                         const Eigen::Vector3d& sensor_origin, double slice_s) const {
+void Extractor::spans_across(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base,
+                             const Eigen::Vector3d& sensor_origin, double slice_s, Eigen::Vector2d& whole,
+                             Eigen::Vector2d& sliced) const {
   const Eigen::Vector3d los = (base + c - sensor_origin).normalized();
   Eigen::Vector3d h = Eigen::Vector3d::UnitZ().cross(los);
   h = h.norm() > 1e-6 ? Eigen::Vector3d(h.normalized()) : Eigen::Vector3d::UnitY();
   const Eigen::Vector3d u = los.cross(h);
   const TimeNs slice = s_to_ns(slice_s);
-  Eigen::Vector2d widest = Eigen::Vector2d::Zero();
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d all_lo = Eigen::Vector2d::Constant(kInf), all_hi = -all_lo, lo = all_lo, hi = all_hi;
+  sliced.setZero();
   TimeNs slice_end = std::numeric_limits<TimeNs>::min();
   // The gated points are in time order: one pass, a new slice at the first point past the last.
   for (const Gated& g : gated_) {
     if ((g.p - c).squaredNorm() > rc2) continue;
     if (g.t >= slice_end) {
-      if (hi.x() >= lo.x()) widest = widest.cwiseMax(hi - lo);
-      lo.setConstant(std::numeric_limits<double>::infinity());
+      if (hi.x() >= lo.x()) sliced = sliced.cwiseMax(hi - lo);
+      lo.setConstant(kInf);
       hi = -lo;
       slice_end = g.t + slice;
     }
     const Eigen::Vector2d q(g.p.dot(h), g.p.dot(u));
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
+    all_lo = all_lo.cwiseMin(q);
+    all_hi = all_hi.cwiseMax(q);
   }
-  if (hi.x() >= lo.x()) widest = widest.cwiseMax(hi - lo);
-  return widest;
+  if (hi.x() >= lo.x()) sliced = sliced.cwiseMax(hi - lo);
+  whole = all_hi.x() >= all_lo.x() ? Eigen::Vector2d(all_hi - all_lo) : Eigen::Vector2d::Zero();
 }
 
 GroundModel::GroundModel(std::size_t capacity) : ring_(capacity) { scratch_.reserve(capacity); }

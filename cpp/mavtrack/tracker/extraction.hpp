@@ -135,10 +135,11 @@ class Extractor {
   /// Index of the unassigned gated point nearest the prediction (gated_.size() when none), marked
   /// assigned: candidates come in order of distance (the paper's nearest neighbour first).
   std::size_t take_nearest_unassigned();
-  // Largest span across the line of sight (horizontally, upwards) of the gated points within
-  // sqrt(rc2) of `c` (relative to `base`) inside any slice_s of time.
-  Eigen::Vector2d sliced_extent(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base,
-                                const Eigen::Vector3d& sensor_origin, double slice_s) const;
+  // Spans across the line of sight (horizontally, upwards) of the gated points within sqrt(rc2)
+  // of `c` (relative to `base`): over all of them, and the largest inside any slice_s of time.
+  void spans_across(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base,
+                    const Eigen::Vector3d& sensor_origin, double slice_s, Eigen::Vector2d& whole,
+                    Eigen::Vector2d& sliced) const;
   // Fills result_ from the gated points within sqrt(rc2) of c (relative to `origin_rel`).
   void finalize(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base, const Eigen::Vector3d& v,
                 TimeNs t_ref, bool compensated, const Eigen::Vector3d& sensor_origin, double point_sigma);
