@@ -13,7 +13,8 @@ sensor:
   pitch_deg: 0.0                 # > 0 looks up
   yaw_deg: 0.0
   range_noise: null              # 1-sigma range noise (m); null = data sheet
-  ground_z: null                 # world ground height (m); null = estimated around the MAV
+  ground_z: null                 # world ground height (m); null = plane fitted to the static scene's first returns
+  ground_survey_s: 1.0           # s of returns surveyed for that plane at the start (the output starts this much later)
 
 mode: adaptive                   # adaptive | fixed (the paper's single-rate baseline)
 fixed_hz: 10.0                   # frame rate in fixed mode
@@ -65,6 +66,7 @@ validator:
   min_states: 5
   min_expected: 0.5
   min_dimension_points: 10
+  demote_after: 3                # a track failing this many windows in a row is lost and searched for anew (0: never)
 
 fov:
   enabled: true

@@ -15,7 +15,7 @@ namespace mavtrack::cli {
 void add_eval(CLI::App& app) {
   struct Args {
     std::string scenario, config, mode = "adaptive", json, out, sensor, init = "truth";
-    bool no_fov_control = false;
+    bool fov_control = false;
     std::optional<std::uint64_t> seed;
   };
   auto args = std::make_shared<Args>();
@@ -32,7 +32,9 @@ void add_eval(CLI::App& app) {
       ->check(CLI::IsMember({"truth", "auto"}));
   cmd->add_option("--seed", args->seed,
                   "Replace the scenario's seed (scan-pattern phases and noise): another draw of the same flight");
-  cmd->add_flag("--no-fov-control", args->no_fov_control, "Do not turn the robot to keep the MAV in view");
+  cmd->add_flag("--fov-control", args->fov_control,
+                "Closed loop: turn the simulated robot to keep the MAV in view, as the ROS node does live (without "
+                "it, eval tracks exactly what `simulate` then `track` would)");
   cmd->callback([args] {
     const TrackerConfig cfg = make_config(args->config, args->mode);
     Scenario scenario = load_scenario(args->scenario);
@@ -44,7 +46,7 @@ void add_eval(CLI::App& app) {
     if (args->seed) scenario.seed = *args->seed;
     Progress progress("eval", scenario.duration);
     EvalOptions opt;
-    opt.keep_in_fov = !args->no_fov_control;
+    opt.keep_in_fov = args->fov_control;
     opt.auto_init = args->init == "auto";
     opt.progress = [&](TimeNs t) { progress.update(ns_to_s(t)); };
     const EvalResult r = evaluate(scenario, cfg, opt);

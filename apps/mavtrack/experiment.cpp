@@ -47,6 +47,8 @@ struct Job {
   std::string flight, mode;
   std::optional<SensorModel> sensor;
   bool auto_init = false;  ///< search for the MAV instead of starting at the true start state
+  /// Closed loop (eval --fov-control): the robot turns to keep the MAV in view, as the node does.
+  bool fov_control = false;
 };
 
 struct Row {
@@ -78,6 +80,7 @@ std::vector<Row> run_jobs(const std::vector<Job>& jobs, const Context& ctx) {
     if (jobs[i].sensor) sc.sensor.model = *jobs[i].sensor;
     EvalOptions opt;
     opt.auto_init = jobs[i].auto_init;
+    opt.keep_in_fov = jobs[i].fov_control;
     const EvalResult r = evaluate(sc, make_config_mode(ctx.config, jobs[i].mode), opt);
     Row& row = rows[i];
     row.sensor = std::string(to_string(sc.sensor.model));
@@ -339,7 +342,8 @@ Section real_flights(const Context& ctx) {
     std::string flight = f.stem().string();
     for (const char* prefix : {"avia_", "horizon_", "mid360_"})
       if (flight.rfind(prefix, 0) == 0) flight = flight.substr(std::string(prefix).size());
-    jobs.push_back({f, flight, ctx.mode, std::nullopt});
+    // The replays' robots turn to keep the MAV in view (config/scenarios/real): closed loop.
+    jobs.push_back({f, flight, ctx.mode, std::nullopt, false, true});
   }
   std::vector<Row> rows = run_jobs(jobs, ctx);
   std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {

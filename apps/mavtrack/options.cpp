@@ -64,7 +64,12 @@ void write_run_outputs(const EvalResult& r, const Scenario& scenario, const std:
   make_output_dir(dir);
   {
     TrackWriter writer(dir);
-    for (const Estimate& e : r.estimates) writer.write(e);
+    std::size_t next = 0;  // demotions in time order, as `track` writes them
+    for (const Estimate& e : r.estimates) {
+      for (; next < r.demotions.size() && r.demotions[next].t <= e.t; ++next) writer.write(r.demotions[next]);
+      writer.write(e);
+    }
+    for (; next < r.demotions.size(); ++next) writer.write(r.demotions[next]);
     for (const ValidationResult& v : r.validations) writer.write(v);
   }
   write_track_tum(r.smoothed, dir / "trajectory_smoothed.tum");
@@ -134,6 +139,13 @@ void print_eval_table(const EvalResult& r, double duration_s) {
   fmt::print("  estimates           HF {:.1f} Hz, MF {:.1f} Hz\n", per_stream[0] / duration_s,
              per_stream[1] / duration_s);
   fmt::print("  LF validation       {}/{} windows passed\n", valid, r.validations.size());
+  if (!r.ground)
+    fmt::print("  ground              none in view: estimated around the MAV\n");
+  else if (r.ground->inliers == 0)
+    fmt::print("  ground              given, z = {:.3f} m\n", r.ground->height);
+  else
+    fmt::print("  ground              estimated, z = {:.3f} m under the sensor, tilt {:.2f} deg ({} returns)\n",
+               r.ground->height, r.ground->tilt_deg(), r.ground->inliers);
   const ReturnBound& b = r.return_bound;
   fmt::print("  returns on the MAV  {}  (longest gap {:.2f} s; constant-velocity oracle persistence {:.3f})\n",
              b.returns, b.longest_gap_s, b.oracle_persistence);

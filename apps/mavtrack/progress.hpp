@@ -1,4 +1,5 @@
-// Progress reporting: a bar on a terminal, one line per second otherwise (logs, CI).
+// Progress reporting: a bar on a terminal, one line per second otherwise (logs, CI). Without a
+// known total (a recording whose length its header does not give) the seconds done are shown.
 #pragma once
 
 #include <unistd.h>
@@ -16,7 +17,12 @@ class Progress {
   void update(double done) {
     const auto now = std::chrono::steady_clock::now();
     const double since = std::chrono::duration<double>(now - last_).count();
-    if (tty_) {
+    if (tty_ && total_ <= 0) {
+      if (since < 0.1) return;
+      std::printf("\r%s: %.1f s", label_.c_str(), done);
+      std::fflush(stdout);
+      drawn_ = true;
+    } else if (tty_) {
       if (since < 0.1) return;
       const double f = total_ > 0 ? std::min(1.0, done / total_) : 0.0;
       const int w = 30, n = static_cast<int>(f * w);
@@ -26,14 +32,18 @@ class Progress {
       drawn_ = true;
     } else {
       if (since < 1.0) return;
-      std::printf("%s: %.1f / %.1f s\n", label_.c_str(), done, total_);
+      if (total_ > 0)
+        std::printf("%s: %.1f / %.1f s\n", label_.c_str(), done, total_);
+      else
+        std::printf("%s: %.1f s\n", label_.c_str(), done);
       std::fflush(stdout);
     }
     last_ = now;
   }
 
   void done() {
-    if (drawn_) std::printf("\r%s [%s] 100.0%%\n", label_.c_str(), std::string(30, '#').c_str());
+    if (drawn_ && total_ > 0) std::printf("\r%s [%s] 100.0%%\n", label_.c_str(), std::string(30, '#').c_str());
+    if (drawn_ && total_ <= 0) std::printf("\n");
     std::fflush(stdout);
   }
 

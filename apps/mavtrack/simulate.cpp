@@ -43,6 +43,9 @@ void add_simulate(CLI::App& app) {
       if (!parent.empty()) make_output_dir(parent);
       BagRecordingWriter writer(args->out, opt, {scenario.sensor.model, scenario.sensor.pose});
       writer.write_ground_truth(scenario.target.trajectory, 0.0, scenario.duration, 100.0);
+      // Also as a file beside the bag, for trajectory tools that do not read bags.
+      const auto truth_path = std::filesystem::path(args->out).replace_extension(".ground_truth.tum");
+      write_ground_truth_tum(scenario.target.trajectory, 0.0, scenario.duration, 100.0, truth_path);
       Simulator sim(scenario);
       Progress progress("simulate", scenario.duration);
       PointChunk chunk;
@@ -52,9 +55,9 @@ void add_simulate(CLI::App& app) {
       }
       writer.close();
       progress.done();
-      fmt::print("{} points in {} messages ({:.1f} s of {}) -> {} ({}, ground truth on /ground_truth)\n",
+      fmt::print("{} points in {} messages ({:.1f} s of {}) -> {} ({}, ground truth on /ground_truth and in {})\n",
                  writer.points_written(), writer.messages_written(), scenario.duration,
-                 to_string(scenario.sensor.model), args->out, opt.topic);
+                 to_string(scenario.sensor.model), args->out, opt.topic, truth_path.string());
       return;
 #else
       throw InputError(args->out + ": ROS bag output needs a build with -DMAVTRACK_ROS=ON");

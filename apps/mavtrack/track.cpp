@@ -53,7 +53,13 @@ void add_track(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("track", "Track the MAV in a recording");
-  cmd->add_option("input", args->input, "Recording: PLY, PCD, LVX/LVX2 or KITTI .bin (docs/FORMATS.md)")->required();
+  cmd->add_option("input", args->input,
+#ifdef MAVTRACK_HAVE_ROS
+                  "Recording: PLY, PCD, LVX/LVX2, KITTI .bin (docs/FORMATS.md) or a ROS 1 bag (docs/ROS.md)")
+#else
+                  "Recording: PLY, PCD, LVX/LVX2 or KITTI .bin (docs/FORMATS.md)")
+#endif
+      ->required();
   cmd->add_option("--init", args->init,
                   "Initial MAV position X,Y,Z (m, world frame), or auto: search for a moving object of the MAV's "
                   "size")
@@ -69,11 +75,12 @@ void add_track(CLI::App& app) {
   cmd->add_option("--bag-out", args->bag_out, "Also write the track as a ROS bag (docs/ROS.md)");
 #endif
   cmd->callback([args] {
-    TrackerConfig cfg = make_config(args->config, args->mode);
+    const TrackerConfig user = make_config(args->config, args->mode);
     const bool auto_init = args->init == "auto";
-    const Eigen::Vector3d init = auto_init ? Eigen::Vector3d::Zero() : parse_vector3(args->init, "--init");
+    TrackStart start;
+    if (!auto_init) start.position = parse_vector3(args->init, "--init");
     RecordingOptions ropt;
-    ropt.sensor = cfg.sensor;  // gives frames without per-point times the configured model's timing
+    ropt.sensor = user.sensor;  // gives frames without per-point times the configured model's timing
 #ifdef MAVTRACK_HAVE_ROS
     Recording recording =
         is_ros_bag(args->input) ? open_bag_recording(args->input, args->topic) : open_recording(args->input, ropt);
@@ -81,9 +88,7 @@ void add_track(CLI::App& app) {
     Recording recording = open_recording(args->input, ropt);
 #endif
     PointSource& reader = *recording.source;
-    // The recording's own sensor description wins over the configuration's defaults.
-    if (recording.info.sensor) cfg.sensor = *recording.info.sensor;
-    if (recording.info.sensor_pose) cfg.sensor_pose = *recording.info.sensor_pose;
+    const TrackerConfig cfg = config_for_recording(user, recording.info.sensor, recording.info.sensor_pose);
     const std::filesystem::path dir(args->out);
     make_output_dir(dir);
 
@@ -94,10 +99,14 @@ void add_track(CLI::App& app) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 
-    bool initialized = false;
     TrackSink sink;
     sink.estimate = [&](const Estimate& e) { writer.write(e); };
     sink.validation = [&](const ValidationResult& v) { writer.write(v); };
+    std::vector<Demotion> demotions;
+    sink.demotion = [&](const Demotion& d) {
+      writer.write(d);
+      demotions.push_back(d);
+    };
 #ifdef MAVTRACK_HAVE_ROS
     std::optional<TrackBagWriter> bag_out;
     if (!args->bag_out.empty()) {
@@ -115,20 +124,13 @@ void add_track(CLI::App& app) {
 #endif
     std::optional<Progress> progress;
     TimeNs t0 = 0;
-    sink.progress = [&](TimeNs t) {
-      if (!progress) progress.emplace("track", 0.0);
-      progress->update(ns_to_s(t - t0));
-    };
     auto before = [&](const PointChunk& chunk) {
-      if (!initialized) {
+      if (!progress) {
         t0 = chunk.begin();
-        if (auto_init)
-          tracker.start_search(chunk.begin());
-        else
-          tracker.initialize(chunk.begin(), init);
-        initialized = true;
+        progress.emplace("track", recording.info.duration_s);
       }
     };
+    sink.progress = [&](TimeNs t) { progress->update(ns_to_s(t - t0)); };
     int estimates = 0, lost = 0;
     std::vector<Estimate> all;  // for the smoothed track
     auto count = sink.estimate;
@@ -138,7 +140,7 @@ void add_track(CLI::App& app) {
       ++estimates;
       lost += e.status == TrackStatus::lost;
     };
-    const RunStats stats = run_tracker(source, tracker, sink, before);
+    const RunStats stats = run_tracker(source, tracker, sink, start, before);
     if (progress) progress->done();
 #ifdef MAVTRACK_HAVE_ROS
     if (bag_out) bag_out->close();
@@ -168,6 +170,9 @@ void add_track(CLI::App& app) {
                               {"first_lock_s", !auto_init            ? 0.0
                                                : tracker.lock_time() ? ns_to_s(*tracker.lock_time() - t0)
                                                                      : -1.0},
+                              {"ground", ground_json(tracker.ground_plane())},
+                              {"demotions", demotions.size()},
+                              {"demotion_list", demotions_json(demotions)},
                               {"interrupted", g_interrupted.load()},
                               {"error", source.error() ? source.error()->what() : ""}};
     write_json(summary, dir / "summary.json");

@@ -122,8 +122,7 @@ TEST_F(Cli, SimulateThenTrackMatchesTheInMemoryEvaluation) {
 
   r = run("track " + (sim / "recording.ply").string() + " --init 3,0,1 --out " + trk.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  r = run("eval " + (dir_ / "short.yaml").string() + " --no-fov-control --json " + (dir_ / "m.json").string() +
-          " --out " + ev.string());
+  r = run("eval " + (dir_ / "short.yaml").string() + " --json " + (dir_ / "m.json").string() + " --out " + ev.string());
   ASSERT_EQ(r.code, 0) << r.output;
   // The recording replays the same points in other chunk sizes: the track must be identical.
   const auto a = lines(trk / "trajectory.tum"), b = lines(ev / "trajectory.tum");

@@ -125,22 +125,14 @@ TEST_F(Bag, TrackerGivesTheInMemoryTrajectory) {
     PointChunk c;
     while (sim.next(c)) w.write(c);
   }
-  EvalOptions eo;
-  eo.keep_in_fov = false;
-  const EvalResult ref = evaluate(sc, TrackerConfig{}, eo);
+  const EvalResult ref = evaluate(sc, TrackerConfig{});
 
   BagRecordingReader reader(dir_ / "rec.bag");
   Tracker tracker(config_for_scenario(sc, TrackerConfig{}));
-  const Trajectory& truth = sc.target.trajectory;
-  tracker.initialize(0, truth.position(truth.start()), truth.velocity(truth.start()));
   std::vector<Estimate> est;
   TrackSink sink;
   sink.estimate = [&](const Estimate& e) { est.push_back(e); };
-  auto before = [&](const PointChunk& chunk) {  // the robot stands still, as in the reference
-    tracker.add_odometry(chunk.begin(), 0.0);
-    tracker.add_odometry(chunk.end(), 0.0);
-  };
-  run_tracker(reader, tracker, sink, before);
+  run_tracker(reader, tracker, sink, start_for_scenario(sc, false));
   ASSERT_GT(ref.estimates.size(), 50u);
   ASSERT_EQ(est.size(), ref.estimates.size());
   for (std::size_t i = 0; i < est.size(); ++i) {

@@ -56,8 +56,7 @@ TEST_P(CliBag, SimulateToBagThenTrackMatchesTheInMemoryEvaluation) {
   ASSERT_EQ(r.code, 0) << r.output;
   r = run("track " + bag.string() + " --init 3,0,1 --out " + trk.string() + " --bag-out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  r = run("eval " + (dir_ / "short.yaml").string() + " --no-fov-control --json " + (dir_ / "m.json").string() +
-          " --out " + ev.string());
+  r = run("eval " + (dir_ / "short.yaml").string() + " --json " + (dir_ / "m.json").string() + " --out " + ev.string());
   ASSERT_EQ(r.code, 0) << r.output;
   const auto a = lines(trk / "trajectory.tum"), b = lines(ev / "trajectory.tum");
   ASSERT_GT(a.size(), 100u);

@@ -84,7 +84,7 @@ FlightRun fly(const Scenario& sc, const TrackerConfig& cfg, const std::vector<Po
   }
   tracker.finish();
   drain();
-  r.ground = tracker.ground_height();
+  r.ground = tracker.ground_height(gt.position(0.0));
   std::vector<TrackSample> track;
   for (const Estimate& e : r.estimates) track.push_back({e.t, e.p, e.v, e.status == TrackStatus::lost});
   r.metrics = score_track(track, gt, 0.0, sc.duration);

@@ -19,11 +19,13 @@ void drain(Tracker& tracker, const TrackSink& sink) {
     if (sink.validation) sink.validation(v);
   for (const IntegrationDecision& d : tracker.take_decisions())
     if (sink.decision) sink.decision(d);
+  for (const Demotion& d : tracker.take_demotions())
+    if (sink.demotion) sink.demotion(d);
 }
 
 }  // namespace
 
-RunStats run_tracker(PointSource& source, Tracker& tracker, const TrackSink& sink,
+RunStats run_tracker(PointSource& source, Tracker& tracker, const TrackSink& sink, const TrackStart& start,
                      const std::function<void(const PointChunk&)>& before_chunk) {
   RunStats stats;
   const auto t_start = std::chrono::steady_clock::now();
@@ -37,6 +39,10 @@ RunStats run_tracker(PointSource& source, Tracker& tracker, const TrackSink& sin
       stats.first_t = chunk.begin();
       next_progress = stats.first_t + progress_step;
       first = false;
+      if (start.position)
+        tracker.initialize(stats.first_t, *start.position);
+      else
+        tracker.start_search(stats.first_t);
     }
     if (before_chunk) before_chunk(chunk);
     const auto t0 = std::chrono::steady_clock::now();
@@ -58,14 +64,24 @@ RunStats run_tracker(PointSource& source, Tracker& tracker, const TrackSink& sin
   return stats;
 }
 
+TrackerConfig config_for_recording(TrackerConfig user, std::optional<SensorModel> sensor,
+                                   std::optional<SensorPose> pose) {
+  if (sensor) user.sensor = *sensor;
+  if (pose) user.sensor_pose = *pose;
+  return user;
+}
+
 TrackerConfig config_for_scenario(const Scenario& scenario, TrackerConfig base) {
-  // The MAV is known (the paper's assumption): its size comes with the scenario.
+  // The MAV is known (the paper's assumption): the user's configuration gives its size. The
+  // recording (recording.ply, a bag) carries the sensor model and its mounting.
   base.target_size = scenario.target.shape.extents();
-  base.sensor = scenario.sensor.model;
-  base.sensor_pose = scenario.sensor.pose;
-  if (scenario.sensor.range_noise) base.range_noise = scenario.sensor.range_noise;
-  if (scenario.scene.ground_z && !base.ground_z) base.ground_z = scenario.scene.ground_z;
-  return base;
+  return config_for_recording(std::move(base), scenario.sensor.model, scenario.sensor.pose);
+}
+
+TrackStart start_for_scenario(const Scenario& scenario, bool auto_init) {
+  if (auto_init) return {};
+  const Trajectory& truth = scenario.target.trajectory;
+  return {truth.position(truth.start())};
 }
 
 std::vector<TrackSample> track_samples(const std::vector<Estimate>& estimates) {
@@ -81,15 +97,12 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
   Tracker tracker(config_for_scenario(scenario, config));
   tracker.keep_filter_log();
   const Trajectory& truth = scenario.target.trajectory;
-  if (options.auto_init)
-    tracker.start_search(0);
-  else
-    tracker.initialize(0, truth.position(truth.start()), truth.velocity(truth.start()));
 
   TrackSink sink;
   sink.estimate = [&](const Estimate& e) { result.estimates.push_back(e); };
   sink.validation = [&](const ValidationResult& v) { result.validations.push_back(v); };
   sink.decision = [&](const IntegrationDecision& d) { result.decisions.push_back(d); };
+  sink.demotion = [&](const Demotion& d) { result.demotions.push_back(d); };
   sink.progress = options.progress;
   // Returns on the MAV: within its half diagonal plus 3 sigma of range noise of the true
   // position. The robot only turns about the sensor, so a return's range from the sensor rules
@@ -117,10 +130,13 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
         returns_on_mav.push_back(t);
     }
   };
-  // Odometry first (the robot knows its own yaw), then the closed-loop command for what follows.
+  // In closed loop: odometry first (the robot knows its own yaw), then the command for what
+  // follows. In open loop the robot stands still, as in a recording.
   auto before = [&](const PointChunk& chunk) {
-    tracker.add_odometry(chunk.begin(), sim.robot_yaw(chunk.begin()));
-    tracker.add_odometry(chunk.end(), sim.robot_yaw(chunk.end()));
+    if (options.keep_in_fov) {
+      tracker.add_odometry(chunk.begin(), sim.robot_yaw(chunk.begin()));
+      tracker.add_odometry(chunk.end(), sim.robot_yaw(chunk.end()));
+    }
     collect_returns(chunk);
   };
   struct ClosedLoop : PointSource {
@@ -133,8 +149,9 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
       return sim.next(c);
     }
   } source(sim, tracker, options.keep_in_fov);
-  result.stats = run_tracker(source, tracker, sink, before);
+  result.stats = run_tracker(source, tracker, sink, start_for_scenario(scenario, options.auto_init), before);
 
+  result.ground = tracker.ground_plane();
   result.metrics = score_track(track_samples(result.estimates), truth, 0.0, scenario.duration, options.metrics);
   result.smoothed = tracker.smoothed(result.estimates);
   result.smoothed_metrics = score_track(track_samples(result.smoothed), truth, 0.0, scenario.duration, options.metrics);

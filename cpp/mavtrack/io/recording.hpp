@@ -30,6 +30,7 @@ struct RecordingInfo {
   std::string format;  ///< "ply", "pcd", "lvx", "lvx2" or "kitti"
   std::optional<SensorModel> sensor;
   std::optional<SensorPose> sensor_pose;
+  double duration_s = 0;  ///< sensor time the recording spans, where its index says (0: unknown)
 };
 
 struct Recording {

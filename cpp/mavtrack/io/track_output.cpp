@@ -30,31 +30,65 @@ TrackWriter::TrackWriter(const std::filesystem::path& dir)
       validations_(dir / "validations.csv"),
       csv_path_(dir / "estimates.csv") {
   if (!csv_ || !validations_) throw InputError(fmt::format("{}: cannot open output files", dir.string()));
-  csv_ << "t,x,y,z,vx,vy,vz,sigma,stream,points,integration_s,status,confidence\n";
-  validations_ << "t_begin,t_end,iou,dimensions_ok,valid,observed_voxels,expected_voxels,extent_x,extent_y,extent_z\n";
+  csv_ << "t,x,y,z,vx,vy,vz,sigma,stream,points,integration_s,status,confidence,failed_validations\n";
+  validations_ << "t_begin,t_end,iou,dimensions_ok,valid,observed_voxels,expected_voxels,extent_x,extent_y,extent_z,"
+                  "observed_points,expected_points\n";
   csv_.flush();
   validations_.flush();
 }
 
 void TrackWriter::write(const Estimate& e) {
   if (e.status != TrackStatus::lost) tum_.write(TumPose{ns_to_s(e.t), e.p, Eigen::Quaterniond::Identity()});
-  csv_ << fmt::format("{:.9f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f},{:.5f},{},{},{:.4f},{},{:.3f}\n", ns_to_s(e.t),
-                      e.p.x(), e.p.y(), e.p.z(), e.v.x(), e.v.y(), e.v.z(), e.sigma, to_string(e.stream), e.points,
-                      e.integration_s, to_string(e.status), e.confidence);
+  csv_ << fmt::format("{:.9f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f},{:.5f},{},{},{:.4f},{},{:.3f},{}\n",
+                      ns_to_s(e.t), e.p.x(), e.p.y(), e.p.z(), e.v.x(), e.v.y(), e.v.z(), e.sigma, to_string(e.stream),
+                      e.points, e.integration_s, to_string(e.status), e.confidence, e.failed_validations);
   csv_.flush();
 }
 
 void TrackWriter::write(const ValidationResult& v) {
-  validations_ << fmt::format("{:.6f},{:.6f},{:.4f},{},{},{},{},{:.4f},{:.4f},{:.4f}\n", ns_to_s(v.t_begin),
+  validations_ << fmt::format("{:.6f},{:.6f},{:.4f},{},{},{},{},{:.4f},{:.4f},{:.4f},{},{:.2f}\n", ns_to_s(v.t_begin),
                               ns_to_s(v.t_end), v.iou, v.dimensions_ok ? 1 : 0, v.valid ? 1 : 0, v.observed_voxels,
-                              v.expected_voxels, v.observed_extent.x(), v.observed_extent.y(), v.observed_extent.z());
+                              v.expected_voxels, v.observed_extent.x(), v.observed_extent.y(), v.observed_extent.z(),
+                              v.observed_points, v.expected_points);
   validations_.flush();
+}
+
+void TrackWriter::write(const Demotion& d) {
+  tum_.comment(fmt::format("demoted at {:.6f}: the LF validation rejected {} windows in a row since {:.6f}",
+                           ns_to_s(d.t), d.failed, ns_to_s(d.since)));
+}
+
+nlohmann::json demotions_json(const std::vector<Demotion>& demotions) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const Demotion& d : demotions)
+    j.push_back({{"t", ns_to_s(d.t)},
+                 {"since", ns_to_s(d.since)},
+                 {"failed", d.failed},
+                 {"x", d.p.x()},
+                 {"y", d.p.y()},
+                 {"z", d.p.z()}});
+  return j;
 }
 
 void write_track_tum(const std::vector<Estimate>& estimates, const std::filesystem::path& path) {
   TumWriter tum(path);
   for (const Estimate& e : estimates)
     if (e.status != TrackStatus::lost) tum.write(TumPose{ns_to_s(e.t), e.p, Eigen::Quaterniond::Identity()});
+}
+
+nlohmann::json ground_json(const std::optional<GroundPlane>& plane) {
+  if (!plane) return {{"source", "local"}};
+  nlohmann::json j = {{"source", plane->inliers > 0 ? "estimated" : "given"},
+                      {"height_m", plane->height},
+                      {"slope_x", plane->slope_x},
+                      {"slope_y", plane->slope_y},
+                      {"tilt_deg", plane->tilt_deg()}};
+  if (plane->inliers > 0) {
+    j["inliers"] = plane->inliers;
+    j["rms_m"] = plane->rms_m;
+    j["extent_m"] = plane->extent_m;
+  }
+  return j;
 }
 
 nlohmann::json metrics_json(const EvalResult& r) {
@@ -77,7 +111,9 @@ nlohmann::json metrics_json(const EvalResult& r) {
           {"oracle_persistence", r.return_bound.oracle_persistence},
           {"points_processed", r.stats.points_processed},
           {"processing_s", r.stats.processing_s},
-          {"total_s", r.stats.total_s}};
+          {"total_s", r.stats.total_s},
+          {"ground", ground_json(r.ground)},
+          {"demotions", r.demotions.size()}};
 }
 
 void write_json(const nlohmann::json& j, const std::filesystem::path& path) {

@@ -24,6 +24,9 @@ class TrackWriter {
   explicit TrackWriter(const std::filesystem::path& dir);
   void write(const Estimate& e);
   void write(const ValidationResult& v);
+  /// A comment line in trajectory.tum (TUM readers skip '#' lines): the poses before it back to
+  /// `since` were of a track the LF validation rejected.
+  void write(const Demotion& d);
 
  private:
   TumWriter tum_;
@@ -33,6 +36,15 @@ class TrackWriter {
 
 /// The non-lost `estimates` as a TUM file (identity orientation), e.g. the smoothed track.
 void write_track_tum(const std::vector<Estimate>& estimates, const std::filesystem::path& path);
+
+/// The ground the tracker used: {"source": "given" | "estimated" | "local", and for a plane
+/// "height_m" (under the sensor), "slope_x", "slope_y", "tilt_deg", and for an estimated one
+/// "inliers", "rms_m", "extent_m"}. "local": no plane (no ground in view), heights estimated
+/// around the MAV.
+nlohmann::json ground_json(const std::optional<GroundPlane>& plane);
+
+/// [{"t", "since", "failed", "x", "y", "z"}, ...] (seconds, metres).
+nlohmann::json demotions_json(const std::vector<Demotion>& demotions);
 
 /// JSON object with the metrics of an evaluation (the keys of `mavtrack eval --json`).
 nlohmann::json metrics_json(const EvalResult& r);

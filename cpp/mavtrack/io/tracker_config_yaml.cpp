@@ -75,23 +75,26 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                     if (k == "fill") c.target_fill = r.fraction(v, p);
                   });
           } else if (key == "sensor") {
-            r.map(n, path, {"model", "position", "roll_deg", "pitch_deg", "yaw_deg", "range_noise", "ground_z"},
-                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
-                    if (k == "model") {
-                      const auto m = parse_sensor_model(r.string(v, p));
-                      if (!m) r.fail(v, p, fmt::format("unknown sensor model '{}'", v.Scalar()));
-                      c.sensor = *m;
-                    }
-                    if (k == "position") c.sensor_pose.position = r.vec3(v, p);
-                    if (k == "roll_deg") c.sensor_pose.roll = deg_to_rad(r.number(v, p));
-                    if (k == "pitch_deg") c.sensor_pose.pitch = deg_to_rad(r.number(v, p));
-                    if (k == "yaw_deg") c.sensor_pose.yaw = deg_to_rad(r.number(v, p));
-                    if (k == "range_noise") {
-                      c.range_noise = r.optional_number(v, p);
-                      if (c.range_noise && !(*c.range_noise > 0)) r.fail(v, p, "must be positive");
-                    }
-                    if (k == "ground_z") c.ground_z = r.optional_number(v, p);
-                  });
+            r.map(
+                n, path,
+                {"model", "position", "roll_deg", "pitch_deg", "yaw_deg", "range_noise", "ground_z", "ground_survey_s"},
+                [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                  if (k == "model") {
+                    const auto m = parse_sensor_model(r.string(v, p));
+                    if (!m) r.fail(v, p, fmt::format("unknown sensor model '{}'", v.Scalar()));
+                    c.sensor = *m;
+                  }
+                  if (k == "position") c.sensor_pose.position = r.vec3(v, p);
+                  if (k == "roll_deg") c.sensor_pose.roll = deg_to_rad(r.number(v, p));
+                  if (k == "pitch_deg") c.sensor_pose.pitch = deg_to_rad(r.number(v, p));
+                  if (k == "yaw_deg") c.sensor_pose.yaw = deg_to_rad(r.number(v, p));
+                  if (k == "range_noise") {
+                    c.range_noise = r.optional_number(v, p);
+                    if (c.range_noise && !(*c.range_noise > 0)) r.fail(v, p, "must be positive");
+                  }
+                  if (k == "ground_z") c.ground_z = r.optional_number(v, p);
+                  if (k == "ground_survey_s") c.ground_survey_s = r.non_negative(v, p);
+                });
           } else if (key == "mode") {
             const std::string m = r.string(n, path);
             if (m == "adaptive")
@@ -157,7 +160,7 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
           } else if (key == "validator") {
             r.map(n, path,
                   {"voxel_size", "corridor_margin", "iou_threshold", "dimension_tolerance", "min_states",
-                   "min_expected", "min_dimension_points"},
+                   "min_expected", "min_dimension_points", "demote_after"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
                     if (k == "voxel_size") c.validator.voxel_size = r.positive(v, p);
                     if (k == "corridor_margin") c.validator.corridor_margin = r.non_negative(v, p);
@@ -166,6 +169,11 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                     if (k == "min_states") c.validator.min_states = r.count(v, p);
                     if (k == "min_expected") c.validator.min_expected = r.non_negative(v, p);
                     if (k == "min_dimension_points") c.validator.min_dimension_points = r.count(v, p);
+                    if (k == "demote_after") {
+                      const double d = r.in_range(v, p, 0, 1e6, "count (0: never)");
+                      if (d != std::floor(d)) r.fail(v, p, "must be a whole number");
+                      c.validator.demote_after = static_cast<int>(d);
+                    }
                   });
           } else if (key == "fov") {
             r.map(n, path, {"enabled", "max_rate", "max_accel", "margin_deg", "gain", "lookahead_s", "deadband_deg"},

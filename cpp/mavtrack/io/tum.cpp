@@ -19,6 +19,11 @@ void TumWriter::write(const TumPose& pose) {
   out_.flush();
 }
 
+void TumWriter::comment(const std::string& text) {
+  out_ << "# " << text << "\n";
+  out_.flush();
+}
+
 std::vector<TumPose> read_tum(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("{}: cannot open", path.string()));

@@ -23,6 +23,8 @@ class TumWriter {
  public:
   explicit TumWriter(const std::filesystem::path& path);
   void write(const TumPose& pose);
+  /// A "# text" line (TUM readers skip them).
+  void comment(const std::string& text);
   const std::filesystem::path& path() const { return path_; }
 
  private:

@@ -78,7 +78,14 @@ std::vector<TopicInfo> BagReader::topics() const {
   for (const rosbag::ConnectionInfo* c : view.getConnections())
     if (std::none_of(out.begin(), out.end(), [&](const TopicInfo& t) { return t.topic == c->topic; }))
       out.push_back({c->topic, c->datatype, 0});
-  for (TopicInfo& t : out) t.messages = rosbag::View(impl_->bag, rosbag::TopicQuery(t.topic)).size();
+  for (TopicInfo& t : out) {
+    rosbag::View v(impl_->bag, rosbag::TopicQuery(t.topic));
+    t.messages = v.size();
+    if (t.messages > 0) {
+      t.begin_ns = static_cast<std::int64_t>(v.getBeginTime().toNSec());
+      t.end_ns = static_cast<std::int64_t>(v.getEndTime().toNSec());
+    }
+  }
   return out;
 }
 

@@ -74,7 +74,8 @@ std::unique_ptr<RawBag> open_bag(const std::filesystem::path& path) { return std
 std::vector<BagTopic> cloud_topics(const RawBag& bag) {
   std::vector<BagTopic> out;
   for (const rosbridge::TopicInfo& t : bag.topics())
-    if (is_cloud_type(t.datatype)) out.push_back({t.topic, t.datatype, t.messages});
+    if (is_cloud_type(t.datatype))
+      out.push_back({t.topic, t.datatype, t.messages, 1e-9 * double(t.end_ns - t.begin_ns)});
   return out;
 }
 
@@ -147,6 +148,7 @@ BagRecordingReader::BagRecordingReader(const std::filesystem::path& path, const 
                                      topics.empty() ? "no" : "several", list(topics)));
       m.topic = topics.front().topic;
       m.datatype = topics.front().datatype;
+      m.info.duration_s = topics.front().duration_s;
     } else {
       auto t = std::find_if(topics.begin(), topics.end(), [&](const BagTopic& b) { return b.topic == topic; });
       if (t == topics.end())
@@ -154,8 +156,13 @@ BagRecordingReader::BagRecordingReader(const std::filesystem::path& path, const 
             fmt::format("{}: no point-cloud topic '{}'; point-cloud topics:{}", path.string(), topic, list(topics)));
       m.topic = t->topic;
       m.datatype = t->datatype;
+      m.info.duration_s = t->duration_s;
     }
-    for (const std::string& s : m.bag->strings(kRecordingInfoTopic)) m.info = parse_info(s);
+    for (const std::string& s : m.bag->strings(kRecordingInfoTopic)) {
+      const BagRecordingInfo parsed = parse_info(s);
+      m.info.sensor = parsed.sensor;
+      m.info.sensor_pose = parsed.sensor_pose;
+    }
     m.bag->select(m.topic);
   } catch (const InputError&) {
     throw;
@@ -215,7 +222,7 @@ std::uint64_t BagRecordingReader::messages_read() const { return impl_->index; }
 
 Recording open_bag_recording(const std::filesystem::path& path, const std::string& topic) {
   auto reader = std::make_unique<BagRecordingReader>(path, topic);
-  RecordingInfo info{"bag", reader->info().sensor, reader->info().sensor_pose};
+  RecordingInfo info{"bag", reader->info().sensor, reader->info().sensor_pose, reader->info().duration_s};
   return Recording{std::move(reader), std::move(info)};
 }
 

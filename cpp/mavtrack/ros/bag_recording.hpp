@@ -27,12 +27,14 @@ namespace mavtrack {
 struct BagRecordingInfo {
   std::optional<SensorModel> sensor;
   std::optional<SensorPose> sensor_pose;
+  double duration_s = 0;  ///< of the point-cloud topic read (0: unknown); not written
 };
 inline constexpr const char* kRecordingInfoTopic = "/mavtrack/recording_info";
 
 struct BagTopic {
   std::string topic, datatype;
   std::uint64_t messages = 0;
+  double duration_s = 0;  ///< from the first message's bag time to the last one's
 };
 
 /// Point-cloud topics (PointCloud2 or CustomMsg) of a bag; throws InputError when the file is not

@@ -21,6 +21,7 @@ TypeInfo point_cloud2_type();
 struct TopicInfo {
   std::string topic, datatype;
   std::uint64_t messages = 0;
+  std::int64_t begin_ns = 0, end_ns = 0;  ///< bag times of the first and the last message
 };
 
 struct RawMessage {

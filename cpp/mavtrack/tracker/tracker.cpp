@@ -88,14 +88,35 @@ Tracker::Tracker(TrackerConfig config)
       acquirer_(config_.acquisition, config_.target_size, config_.max_speed, config_.max_accel, *spec_,
                 config_.range_noise) {
   buffer_.reserve(1 << 16);
+  if (config_.ground_z) {
+    plane_.emplace();
+    plane_->height = *config_.ground_z;
+  }
   mount_R_ = config_.sensor_pose.to_world(0.0).linear();
   cached_R_ = mount_R_;
   history_.reserve(1024);
 }
 
-std::optional<double> Tracker::ground_height() const {
-  if (config_.ground_z) return config_.ground_z;
+std::optional<double> Tracker::ground_height(const Eigen::Vector3d& p) const {
+  if (plane_) return plane_->at(p.x(), p.y());
   return ground_.height();
+}
+
+void Tracker::begin_ground_survey(TimeNs t, const std::optional<Eigen::Vector3d>& mav) {
+  if (plane_ || config_.ground_survey_s <= 0) return;
+  survey_.emplace(GroundSurveyConfig{}, config_.sensor_pose.position, config_.range_noise.value_or(spec_->range_noise),
+                  deg_to_rad(spec_->angular_noise_deg));
+  survey_end_ = t + s_to_ns(config_.ground_survey_s);
+  survey_mav_ = mav;
+  held_.clear();
+}
+
+void Tracker::end_ground_survey() {
+  plane_ = survey_->estimate();
+  survey_.reset();
+  std::vector<Point> held;
+  held.swap(held_);
+  process_now(held);
 }
 
 void Tracker::initialize(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::Vector3d& v) {
@@ -103,6 +124,7 @@ void Tracker::initialize(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::
   acquiring_ = false;
   lock_t_.reset();
   start_track(t, p_world, v);
+  begin_ground_survey(t, p_world);
 }
 
 void Tracker::clear_windows(TimeNs t) {
@@ -125,6 +147,7 @@ void Tracker::start_search(TimeNs t) {
   yaw_rate_ = 0;
   acq_start_ = t;
   acq_next_ = t + std::max<TimeNs>(s_to_ns(config_.acquisition.window_s), 1);
+  begin_ground_survey(t, std::nullopt);
 }
 
 void Tracker::start_track(TimeNs t, const Eigen::Vector3d& p_world, const Eigen::Vector3d& v) {
@@ -137,6 +160,7 @@ void Tracker::start_track(TimeNs t, const Eigen::Vector3d& p_world, const Eigen:
   fix_gate_ = config_.gate_sigma * std::sqrt(3.0) * config_.initial_pos_sigma + 0.5 * config_.target_size.norm() +
               config_.gate_margin;
   track_confidence_ = 0.5;
+  failed_validations_ = 0;
   clear_windows(t);
   if (config_.mode == TrackerMode::adaptive) {
     streams_.push_back({StreamId::hf, t, 0, config_.hf.min_points});
@@ -209,14 +233,14 @@ double Tracker::gate_radius(const KalmanState& pred, double integration_s) const
 Eigen::Vector3d Tracker::above_ground(Eigen::Vector3d p) const {
   // A prediction coasting downwards must not take the search below the ground, where the ground
   // cut would no longer apply and ground points would be searched for the MAV.
-  if (const auto g = ground_height()) p.z() = std::max(p.z(), *g + 0.5 * config_.target_size.z());
+  if (const auto g = ground_height(p)) p.z() = std::max(p.z(), *g + 0.5 * config_.target_size.z());
   return p;
 }
 
 bool Tracker::is_landed(const KalmanState& s, double margins) const {
   // Resting on the ground: the centre no higher than half the MAV's height above the ground plus
   // the ground's height noise there (the ground cut removes the MAV's lowest returns).
-  const auto g = ground_height();
+  const auto g = ground_height(s.p());
   return g && s.p().z() - *g <= 0.5 * config_.target_size.z() + margins * ground_margin_;
 }
 
@@ -291,7 +315,7 @@ void Tracker::refresh_reference(TimeNs t) {
   const double sp = std::sqrt(pred.P.topLeftCorner<3, 3>().trace());
   annulus_inner_ = half_diag + 3.0 * (point_sigma(d) + sp) + 0.05;
   // The ground cut's margin for ground points under the MAV.
-  if (auto g = ground_height()) {
+  if (auto g = ground_height(ref_p_)) {
     const Eigen::Vector3d ray = Eigen::Vector3d(ref_p_.x(), ref_p_.y(), *g) - config_.sensor_pose.position;
     ground_margin_ = ground_margin_at(ray.norm(), std::abs(ray.z()));
   }
@@ -331,25 +355,50 @@ TimeNs Tracker::next_event() const {
 
 void Tracker::process(std::span<const Point> chunk) {
   if (!initialized()) return;
+  if (!survey_) return process_now(chunk);
+  // Surveying the ground: every point is held (and processed once the plane is known), those of
+  // the static scene are surveyed. The MAV's own returns near a known start are left out.
+  const double excl = 0.5 * config_.target_size.norm() + config_.background.exclusion;
+  const float blind2 = static_cast<float>(spec_->min_range * spec_->min_range);
+  for (std::size_t i = 0; i < chunk.size(); ++i) {
+    const Point& pt = chunk[i];
+    if (pt.t >= survey_end_) {
+      end_ground_survey();
+      return process_now(chunk.subspan(i));
+    }
+    held_.push_back(pt);
+    if (!pt.xyz.allFinite() || pt.is_no_return() || pt.xyz.squaredNorm() < blind2) continue;
+    const Eigen::Vector3d pw = rotation_at(pt.t) * pt.xyz.cast<double>() + config_.sensor_pose.position;
+    if (survey_mav_ && (pw - *survey_mav_).norm() < excl) continue;
+    survey_->add(pw.cast<float>());
+  }
+}
+
+void Tracker::process_now(std::span<const Point> chunk) {
   std::size_t i = 0;
   const std::size_t n = chunk.size();
   while (i < n) {
     // Every frame whose window ends at or before this point is complete.
     run_events_until(chunk[i].t);
-    const TimeNs stop = std::min(next_event(), chunk[i].t + kMaxSliceNs);
+    // Slices lie on a fixed time grid, cut at the events: what a point meets depends on its time
+    // alone, never on how the stream was cut into chunks.
+    const TimeNs cell = kMaxSliceNs * (chunk[i].t / kMaxSliceNs - (chunk[i].t % kMaxSliceNs < 0 ? 1 : 0));
+    const TimeNs stop = std::min(next_event(), cell + kMaxSliceNs);
     const auto first = chunk.begin() + static_cast<std::ptrdiff_t>(i);
     const auto last = std::partition_point(first, chunk.end(), [&](const Point& p) { return p.t < stop; });
     const auto j = std::max<std::size_t>(static_cast<std::size_t>(last - chunk.begin()), i + 1);
     if (acquiring_)
-      insert_search_slice(chunk.subspan(i, j - i));
+      insert_search_slice(chunk.subspan(i, j - i), cell, stop - 1);
     else
-      insert_slice(chunk.subspan(i, j - i));
+      insert_slice(chunk.subspan(i, j - i), cell, stop - 1);
     i = j;
   }
 }
 
 void Tracker::finish() {
-  if (!initialized() || !any_point_) return;
+  if (!initialized()) return;
+  if (survey_) end_ground_survey();
+  if (!any_point_) return;
   run_events_until(last_point_t_ + 1);
 }
 
@@ -381,17 +430,17 @@ const Eigen::Matrix3d& Tracker::rotation_at(TimeNs t) {
   return cached_R_;
 }
 
-void Tracker::insert_search_slice(std::span<const Point> pts) {
-  const TimeNs t0 = pts.front().t, t1 = pts.back().t;
+void Tracker::insert_search_slice(std::span<const Point> pts, TimeNs t0, TimeNs t1) {
   const bool turning = std::abs(robot_yaw(t1) - robot_yaw(t0)) > 1e-6;
   const Eigen::Matrix3f Rm = rotation_at(t0 + (t1 - t0) / 2).cast<float>();
   const Eigen::Vector3f of = config_.sensor_pose.position.cast<float>();
   const float blind2 = static_cast<float>(spec_->min_range * spec_->min_range);
   const float range2 = static_cast<float>(config_.acquisition.max_range * config_.acquisition.max_range);
   // Nothing is foreground before the static scene has been seen for min_static_s: only learn.
-  const bool collect = t1 >= acq_start_ + s_to_ns(config_.background.min_static_s);
+  const TimeNs collect_from = acq_start_ + s_to_ns(config_.background.min_static_s);
   const double sr = config_.range_noise.value_or(spec_->range_noise), sa = deg_to_rad(spec_->angular_noise_deg);
-  const double drop_z = config_.sensor_pose.position.z() - config_.ground_z.value_or(0.0);
+  const double drop_z = config_.sensor_pose.position.z() -
+                        (plane_ ? plane_->at(config_.sensor_pose.position.x(), config_.sensor_pose.position.y()) : 0.0);
   any_point_ = true;
   for (const Point& pt : pts) {
     if (pt.t < last_point_t_) continue;
@@ -406,9 +455,9 @@ void Tracker::insert_search_slice(std::span<const Point> pts) {
     const Eigen::Vector3f rel = pw - of;
     if (config_.background.enabled) background_.learn(rel, pt.t);
     const float range2_pt = rel.squaredNorm();
-    if (!collect || range2_pt > range2) continue;
+    if (pt.t < collect_from || range2_pt > range2) continue;
     const double range = std::sqrt(static_cast<double>(range2_pt));
-    if (config_.ground_z && pw.z() < *config_.ground_z + ground_margin_at(range, drop_z)) continue;
+    if (plane_ && pw.z() < plane_->at(pw.x(), pw.y()) + ground_margin_at(range, drop_z)) continue;
     if (config_.background.enabled &&
         background_.is_background(rel, static_cast<float>(3.0 * std::hypot(sr, range * sa))))
       continue;
@@ -423,7 +472,7 @@ void Tracker::run_acquisition(TimeNs t_end) {
   const std::optional<AcquisitionLock> lock = acquirer_.step(pts, t_end, config_.sensor_pose.position, density_);
   if (lock) {
     acquiring_ = false;
-    lock_t_ = t_end;
+    if (!lock_t_) lock_t_ = t_end;
     start_track(lock->t, lock->p, lock->v);
     return;
   }
@@ -437,8 +486,7 @@ void Tracker::run_acquisition(TimeNs t_end) {
   }
 }
 
-void Tracker::insert_slice(std::span<const Point> pts) {
-  const TimeNs t0 = pts.front().t, t1 = pts.back().t;
+void Tracker::insert_slice(std::span<const Point> pts, TimeNs t0, TimeNs t1) {
   const TimeNs tm = t0 + (t1 - t0) / 2;
   const double yaw0 = robot_yaw(t0), yaw1 = robot_yaw(t1);
   const bool turning = std::abs(yaw1 - yaw0) > 1e-6;
@@ -452,8 +500,11 @@ void Tracker::insert_slice(std::span<const Point> pts) {
   const float r2 = static_cast<float>(r * r);
   const Eigen::Matrix3f Rm = Rw.cast<float>();
   const Eigen::Vector3f of = origin.cast<float>();
-  const std::optional<double> ground = ground_height();
-  const bool sample_ground = !config_.ground_z.has_value();
+  const std::optional<double> ground = ground_height(cw);
+  const bool sample_ground = !plane_;
+  // A tilted plane: the ground under a return differs from the ground under the centre by this.
+  const double slope_x = plane_ ? plane_->slope_x : 0.0, slope_y = plane_ ? plane_->slope_y : 0.0;
+  const auto tilt = [&](const Eigen::Vector3f& q) { return slope_x * (q.x() - cw.x()) + slope_y * (q.y() - cw.y()); };
   const double in2 = annulus_inner_ * annulus_inner_;
   // Ground samples must lie below the MAV's bottom (plus the point noise, so that the ground
   // under a MAV sitting on it still counts); a ground estimate above that bottom is not the
@@ -491,9 +542,8 @@ void Tracker::insert_slice(std::span<const Point> pts) {
   const float excl2 = static_cast<float>(excl * excl);
   const float bg_noise = static_cast<float>(3.0 * point_sigma(cs.norm()));
   const auto mixed_depth = static_cast<float>(config_.background.mixed_depth);
-  const auto mixed_above =
-      static_cast<float>((ground ? *ground : config_.ground_z.value_or(-std::numeric_limits<double>::infinity())) +
-                         config_.target_size.z() + ground_margin_);
+  const auto mixed_above = static_cast<float>((ground ? *ground : -std::numeric_limits<double>::infinity()) +
+                                              config_.target_size.z() + ground_margin_);
   const Eigen::Vector3f cwf = cw.cast<float>();
   any_point_ = true;
   // The loop's state lives in locals (registers) and is written back after it: this loop runs
@@ -527,19 +577,22 @@ void Tracker::insert_slice(std::span<const Point> pts) {
       // and the return moves to the middle of that interval along its ray. Not for the ground:
       // a ground cell seen at grazing incidence spans metres of range (its learned range is no
       // surface position), and the ground model handles the ground under the MAV.
-      if (is_mixed && config_.background.mixed_correction && pw.z() + gap * rel.z() / rel.norm() > mixed_above)
+      if (is_mixed && config_.background.mixed_correction &&
+          pw.z() + gap * rel.z() / rel.norm() - tilt(pw) > mixed_above)
         pw -= (0.5f * (mixed_depth - gap) / rel.norm()) * rel;
     } else if (!(q2 < r2)) {
       return;
     }
     const double dx = pw.x() - cw.x(), dy = pw.y() - cw.y();
     if (sample_ground && dx * dx + dy * dy >= in2 && pw.z() < sample_top) ground_.add(pt.t, pw.z());
-    if (pw.z() < ground_cut) return;
+    // Heights against the ground under the centre.
+    const double z = pw.z() - tilt(pw);
+    if (z < ground_cut) return;
     bool ground_noise = false;
-    if (pw.z() < coarse_top()) {
+    if (z < coarse_top()) {
       const double margin = ground_margin_at((pw - of).norm(), drop_z);
-      if (pw.z() < *ground + margin) return;
-      ground_noise = pw.z() < *ground + 2.0 * margin;
+      if (z < *ground + margin) return;
+      ground_noise = z < *ground + 2.0 * margin;
     }
     buffer_.push_back({pw, pt.t, is_background, is_mixed, ground_noise});
   };
@@ -682,7 +735,7 @@ void Tracker::run_frame(Stream& s) {
     rq.integration_s = s.integration_s;
     rq.max_mahalanobis = config_.nis_gate;
     rq.accept_ground_noise = ground_noise_ok;
-    if (const auto g = ground_height()) rq.min_z = *g + 0.5 * config_.target_size.z();
+    if (const auto g = ground_height(rq.center)) rq.min_z = *g + 0.5 * config_.target_size.z();
     // The size test across the line of sight of the tracking gate (max_extent below), with the
     // MAV's top speed for its unknown velocity over a slice of the shortest HF frame.
     rq.footprint_rad = footprint_rad();
@@ -854,6 +907,7 @@ void Tracker::run_frame(Stream& s) {
   e.integration_s = s.integration_s;
   const double state_factor = status_ == TrackStatus::tracking ? 1.0 : status_ == TrackStatus::coasting ? 0.5 : 0.0;
   e.confidence = track_confidence_ * state_factor;
+  e.failed_validations = failed_validations_;
   estimates_.push_back(e);
 
   if (status_ != TrackStatus::lost) {
@@ -863,7 +917,7 @@ void Tracker::run_frame(Stream& s) {
     yaw_rate_ = 0.0;
   }
 
-  if (!config_.ground_z) {
+  if (!plane_) {
     const double d = distance;
     ground_.update(to, kGroundWindowS, point_sigma(d) * 0.5);
   }
@@ -883,6 +937,40 @@ void Tracker::run_validation(TimeNs t_end) {
   const ValidationResult r = validator_.validate(states, window(from, t_end), config_.sensor_pose.position);
   validations_.push_back(r);
   track_confidence_ = std::clamp(track_confidence_ + (r.valid ? kConfidenceStep : -kConfidenceStep), 0.0, 1.0);
+  if (r.valid) {
+    failed_validations_ = 0;
+    return;
+  }
+  if (failed_validations_++ == 0) failing_since_ = r.t_begin;
+  if (config_.validator.demote_after > 0 && failed_validations_ >= config_.validator.demote_after &&
+      status_ != TrackStatus::lost)
+    demote(t_end);
+}
+
+void Tracker::demote(TimeNs t) {
+  const KalmanState at = kf_.predict(t);
+  demotions_.push_back({t, failing_since_, failed_validations_, at.p()});
+  // The demoted track's last estimate, lost: the outputs show where it ended.
+  Estimate e;
+  e.t = t;
+  e.p = at.p();
+  e.v = at.v();
+  e.cov_p = at.P.topLeftCorner<3, 3>();
+  e.sigma = largest_sigma(e.cov_p);
+  e.status = TrackStatus::lost;
+  e.stream = StreamId::lf;
+  e.failed_validations = failed_validations_;
+  estimates_.push_back(e);
+  // Searched for as at an automatic start; what the false track sat on becomes background once
+  // no prediction keeps it from being learned.
+  acquirer_.clear();
+  clear_windows(t);
+  acquiring_ = true;
+  status_ = TrackStatus::lost;
+  yaw_rate_ = 0;
+  failed_validations_ = 0;
+  acq_start_ = t;
+  acq_next_ = t + std::max<TimeNs>(s_to_ns(config_.acquisition.window_s), 1);
 }
 
 std::vector<Estimate> Tracker::smoothed(std::vector<Estimate> estimates) const {

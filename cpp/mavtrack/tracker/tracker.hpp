@@ -13,6 +13,7 @@
 #include "mavtrack/tracker/density_model.hpp"
 #include "mavtrack/tracker/extraction.hpp"
 #include "mavtrack/tracker/fov_controller.hpp"
+#include "mavtrack/tracker/ground_plane.hpp"
 #include "mavtrack/tracker/integration_policy.hpp"
 #include "mavtrack/tracker/kalman_filter.hpp"
 #include "mavtrack/tracker/tracker_config.hpp"
@@ -31,6 +32,17 @@ struct Estimate {
   int points = 0;                  ///< points of that frame's MAV cluster (0: no measurement)
   double integration_s = 0;        ///< that frame's integration time
   double confidence = 0;           ///< 0..1: track state and LF validation verdicts
+  /// How many LF validations of this track have failed in a row since the last that passed
+  /// (validator.demote_after of them demote it).
+  int failed_validations = 0;
+};
+
+/// A track the LF validation kept rejecting, demoted to lost (Tracker::demote).
+struct Demotion {
+  TimeNs t = 0;                                 ///< when
+  TimeNs since = 0;                             ///< start of the first failed validation window of the run
+  int failed = 0;                               ///< failed validations in a row
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();  ///< where the demoted track was
 };
 
 class Tracker {
@@ -57,6 +69,7 @@ class Tracker {
   std::vector<Estimate> take_estimates() { return take(estimates_); }
   std::vector<IntegrationDecision> take_decisions() { return take(decisions_); }
   std::vector<ValidationResult> take_validations() { return take(validations_); }
+  std::vector<Demotion> take_demotions() { return take(demotions_); }
   /// Keeps the filter's inputs from now on, so that smoothed() can run (memory grows with the
   /// recording: for offline runs).
   void keep_filter_log() { kf_.keep_log(true); }
@@ -72,8 +85,12 @@ class Tracker {
   /// The static scene learned so far.
   const BackgroundModel& background() const { return background_; }
   TrackStatus status() const { return status_; }
-  /// Current local ground height estimate (world z), if any.
-  std::optional<double> ground_height() const;
+  /// Ground height (world z) under `p`: from the ground plane (given, or surveyed at the start),
+  /// else the local estimate around the MAV, if any.
+  std::optional<double> ground_height(const Eigen::Vector3d& p) const;
+  /// The ground plane: config ground_z (horizontal, `inliers` 0), or fitted to the static scene of
+  /// the first ground_survey_s (none before that, or where no ground was in view).
+  const std::optional<GroundPlane>& ground_plane() const { return plane_; }
 
  private:
   struct Stream {
@@ -89,10 +106,15 @@ class Tracker {
     return out;
   }
   double robot_yaw(TimeNs t) const;
+  // No ground_z given: the first ground_survey_s of points are held and surveyed for the plane.
+  void begin_ground_survey(TimeNs t, const std::optional<Eigen::Vector3d>& mav);
+  void end_ground_survey();  // fits the plane, then processes the held points
+  void process_now(std::span<const Point> chunk);
   void refresh_reference(TimeNs t);
-  void insert_slice(std::span<const Point> pts);
+  // `pts` lie within [t0, t1], the slice's bounds on the time grid (Tracker::process).
+  void insert_slice(std::span<const Point> pts, TimeNs t0, TimeNs t1);
   // While acquiring: every return within the search range is learned and kept when foreground.
-  void insert_search_slice(std::span<const Point> pts);
+  void insert_search_slice(std::span<const Point> pts, TimeNs t0, TimeNs t1);
   void run_acquisition(TimeNs t_end);
   // Empties the point buffer, state history, ground samples and streams (the background stays).
   void clear_windows(TimeNs t);
@@ -102,6 +124,9 @@ class Tracker {
   const Eigen::Matrix3d& rotation_at(TimeNs t);
   void run_frame(Stream& s);
   void run_validation(TimeNs t_end);
+  // The LF validation rejected the track demote_after times in a row: lost, and searched for anew
+  // (keeping the learned background and the ground).
+  void demote(TimeNs t);
   void plan_next(Stream& s);
   double gate_radius(const KalmanState& pred, double integration_s) const;
   void update_status(TimeNs t);
@@ -129,6 +154,11 @@ class Tracker {
   IntegrationPolicy policy_;
   Extractor extractor_;
   GroundModel ground_;
+  std::optional<GroundPlane> plane_;
+  std::optional<GroundSurvey> survey_;
+  TimeNs survey_end_ = 0;
+  std::optional<Eigen::Vector3d> survey_mav_;  // the start position: its returns are no ground
+  std::vector<Point> held_;                    // points of the survey, processed after it
   KalmanFilter kf_;
   TrajectoryValidator validator_;
   FovController fov_;
@@ -177,6 +207,9 @@ class Tracker {
   std::vector<Estimate> estimates_;
   std::vector<IntegrationDecision> decisions_;
   std::vector<ValidationResult> validations_;
+  std::vector<Demotion> demotions_;
+  int failed_validations_ = 0;
+  TimeNs failing_since_ = 0;
 };
 
 }  // namespace mavtrack

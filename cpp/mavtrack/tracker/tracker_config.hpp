@@ -41,8 +41,12 @@ struct TrackerConfig {
   SensorModel sensor = SensorModel::horizon;
   SensorPose sensor_pose;             ///< mounting on the robot (world frame at robot yaw 0)
   std::optional<double> range_noise;  ///< 1-sigma range noise (m); none = data sheet
-  /// Ground height in the world frame; none = estimated locally from points around the MAV.
+  /// Ground height in the world frame; none = the ground plane (height and tilt) is fitted to the
+  /// static scene's returns of the first ground_survey_s (tracker/ground_plane.hpp; the track's
+  /// output starts that much later), or, where no ground is in view, estimated around the MAV.
   std::optional<double> ground_z;
+  /// Sensor time surveyed for the ground plane at the start (s); 0: no survey.
+  double ground_survey_s = 1.0;
 
   // --- streams ------------------------------------------------------------------------------
   TrackerMode mode = TrackerMode::adaptive;

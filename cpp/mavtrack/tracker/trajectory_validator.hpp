@@ -49,6 +49,9 @@ struct ValidatorConfig {
   /// missed when empty nor as clutter when hit, so sparse far segments do not sink the IoU.
   double min_expected = 0.5;
   int min_dimension_points = 10;  ///< fewer observed points cannot confirm the dimensions
+  /// A track whose validations fail this many windows in a row (lf_period_s apart) is demoted:
+  /// lost, and searched for anew as at an automatic start (Tracker::demote). 0: never.
+  int demote_after = 3;
 };
 
 struct ValidationResult {

@@ -1,0 +1,164 @@
+#include "mavtrack/tracker/ground_plane.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+
+namespace mavtrack {
+namespace {
+
+// Tukey's biweight: 95 % efficiency at Gaussian residuals, zero weight beyond c scale.
+constexpr double kTukeyC = 4.685;
+// The cell quantile that stands for the ground under a cell: low, as objects stand on the ground,
+// but not the minimum, which the range noise pulls down.
+constexpr double kCellQuantile = 0.2;
+// Refinement: returns within this many sigma of their height noise of the plane.
+constexpr double kInlierSigmas = 3.0;
+
+struct Plane {
+  double c = 0, a = 0, b = 0;  // z = c + a x + b y, relative to the sensor
+  double at(double x, double y) const { return c + a * x + b * y; }
+};
+
+// Weighted least squares of z = c + a x + b y; the previous plane where the system is singular.
+template <class Get>
+Plane fit(std::size_t n, const Get& get, const Plane& previous) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto [x, y, z, w] = get(i);
+    if (w <= 0) continue;
+    const Eigen::Vector3d u(1.0, x, y);
+    A.noalias() += w * u * u.transpose();
+    rhs += w * z * u;
+  }
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
+  if (ldlt.info() != Eigen::Success || !(std::abs(ldlt.vectorD().minCoeff()) > 1e-9 * A.trace())) return previous;
+  const Eigen::Vector3d s = ldlt.solve(rhs);
+  if (!s.allFinite()) return previous;
+  return {s[0], s[1], s[2]};
+}
+
+double quantile(std::vector<double> v, double q) {
+  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[static_cast<std::size_t>(k)];
+}
+
+}  // namespace
+
+double GroundPlane::tilt_deg() const { return std::atan(std::hypot(slope_x, slope_y)) * 180.0 / std::numbers::pi; }
+
+GroundSurvey::GroundSurvey(GroundSurveyConfig config, const Eigen::Vector3d& sensor_origin, double range_sigma,
+                           double angular_sigma_rad)
+    : config_(config),
+      origin_(sensor_origin),
+      sr_(range_sigma),
+      sa_(angular_sigma_rad),
+      tan_min_(std::tan(config.min_depression_deg * std::numbers::pi / 180.0)) {}
+
+void GroundSurvey::add(const Eigen::Vector3f& world) {
+  const Eigen::Vector3f rel = world - origin_.cast<float>();
+  const double d = std::hypot(double(rel.x()), double(rel.y()));
+  if (!(d >= config_.min_distance && d <= config_.max_distance) || !(-rel.z() >= tan_min_ * d)) return;
+  points_.push_back(rel);
+}
+
+double GroundSurvey::z_sigma(const Eigen::Vector3d& rel) const {
+  const double range = std::max(rel.norm(), 1e-3);
+  const double sin_e = std::clamp(-rel.z() / range, 0.0, 1.0), cos_e = std::sqrt(1.0 - sin_e * sin_e);
+  return std::hypot(sr_ * sin_e, range * sa_ * cos_e);
+}
+
+std::optional<GroundPlane> GroundSurvey::estimate() const {
+  if (points_.size() < static_cast<std::size_t>(config_.min_inliers)) return std::nullopt;
+  // Cells of the horizontal plane, in a fixed order (the result must not depend on hashing).
+  std::vector<std::pair<std::int64_t, std::uint32_t>> keyed;
+  keyed.reserve(points_.size());
+  for (std::uint32_t i = 0; i < points_.size(); ++i) {
+    const auto ix = static_cast<std::int64_t>(std::floor(points_[i].x() / config_.cell_size));
+    const auto iy = static_cast<std::int64_t>(std::floor(points_[i].y() / config_.cell_size));
+    keyed.emplace_back((ix << 32) + (iy & 0xffffffff), i);
+  }
+  std::sort(keyed.begin(), keyed.end());
+  struct Cell {
+    double x, y, z;
+  };
+  std::vector<Cell> cells;
+  std::vector<double> zs;
+  for (std::size_t b = 0; b < keyed.size();) {
+    std::size_t e = b;
+    double sx = 0, sy = 0;
+    zs.clear();
+    for (; e < keyed.size() && keyed[e].first == keyed[b].first; ++e) {
+      const Eigen::Vector3f& p = points_[keyed[e].second];
+      sx += p.x();
+      sy += p.y();
+      zs.push_back(p.z());
+    }
+    const auto n = static_cast<double>(e - b);
+    if (static_cast<int>(e - b) >= config_.min_cell_points)
+      cells.push_back({sx / n, sy / n, quantile(zs, kCellQuantile)});
+    b = e;
+  }
+  if (static_cast<int>(cells.size()) < config_.min_cells) return std::nullopt;
+
+  // A robust plane through the cells' low quantiles (objects are outliers above it), from the
+  // lower quartile of the cells as a level start.
+  std::vector<double> cz;
+  for (const Cell& c : cells) cz.push_back(c.z);
+  Plane plane{quantile(cz, 0.25), 0, 0};
+  std::vector<double> w(cells.size()), r(cells.size());
+  for (int iter = 0; iter < 30; ++iter) {
+    for (std::size_t i = 0; i < cells.size(); ++i) r[i] = std::abs(cells[i].z - plane.at(cells[i].x, cells[i].y));
+    const double scale = kTukeyC * std::max(1.4826 * quantile(r, 0.5), 0.02);
+    for (std::size_t i = 0; i < cells.size(); ++i)
+      w[i] = r[i] < scale ? std::pow(1.0 - std::pow(r[i] / scale, 2), 2) : 0.0;
+    plane = fit(
+        cells.size(),
+        [&](std::size_t i) {
+          return std::array{cells[i].x, cells[i].y, cells[i].z, w[i]};
+        },
+        plane);
+  }
+
+  // Least squares on the returns within a few sigma of the plane, each weighted by its noise.
+  std::vector<double> sigma(points_.size());
+  for (std::size_t i = 0; i < points_.size(); ++i) sigma[i] = std::max(z_sigma(points_[i].cast<double>()), 1e-3);
+  const auto inlier = [&](std::size_t i) {
+    const Eigen::Vector3f& p = points_[i];
+    return std::abs(p.z() - plane.at(p.x(), p.y())) < kInlierSigmas * sigma[i] + 0.01;
+  };
+  for (int iter = 0; iter < 3; ++iter) {
+    plane = fit(
+        points_.size(),
+        [&](std::size_t i) {
+          const Eigen::Vector3f& p = points_[i];
+          return std::array{double(p.x()), double(p.y()), double(p.z()), inlier(i) ? 1.0 / (sigma[i] * sigma[i]) : 0.0};
+        },
+        plane);
+  }
+  GroundPlane g;
+  double ss = 0;
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    if (!inlier(i)) continue;
+    const Eigen::Vector3f& p = points_[i];
+    const double d = p.z() - plane.at(p.x(), p.y());
+    ss += d * d;
+    ++g.inliers;
+    g.extent_m = std::max(g.extent_m, std::hypot(double(p.x()), double(p.y())));
+  }
+  g.height = origin_.z() + plane.c;
+  g.slope_x = plane.a;
+  g.slope_y = plane.b;
+  g.x0 = origin_.x();
+  g.y0 = origin_.y();
+  g.rms_m = g.inliers > 0 ? std::sqrt(ss / g.inliers) : 0.0;
+  if (g.inliers < config_.min_inliers || !(g.tilt_deg() <= config_.max_tilt_deg)) return std::nullopt;
+  return g;
+}
+
+}  // namespace mavtrack

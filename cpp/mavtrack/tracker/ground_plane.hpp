@@ -1,0 +1,64 @@
+// The ground plane from the static scene: where the user gives no ground height, the tracker
+// surveys the returns of the recording's first moments and fits the plane (height and tilt, for a
+// robot standing on a slope) the lowest extended surface around the sensor lies on.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+namespace mavtrack {
+
+/// z = height + slope_x (x - x0) + slope_y (y - y0) in the world frame, (x0, y0) the sensor's
+/// position: `height` is the ground's height under the sensor.
+struct GroundPlane {
+  double height = 0, slope_x = 0, slope_y = 0;
+  double x0 = 0, y0 = 0;
+  int inliers = 0;      ///< returns the plane was fitted to (0: given, not estimated)
+  double rms_m = 0;     ///< their RMS distance from the plane (m)
+  double extent_m = 0;  ///< largest horizontal distance of an inlier from the sensor (m)
+
+  double at(double x, double y) const { return height + slope_x * (x - x0) + slope_y * (y - y0); }
+  /// Angle between the plane's normal and the world's z axis (degrees).
+  double tilt_deg() const;
+  bool horizontal() const { return slope_x == 0 && slope_y == 0; }
+};
+
+struct GroundSurveyConfig {
+  /// Returns of rays at least this far below the horizon are ground candidates (degrees): the
+  /// ground is only ever seen looking down.
+  double min_depression_deg = 1.0;
+  double min_distance = 0.5, max_distance = 60.0;  ///< horizontal distance from the sensor (m)
+  double cell_size = 1.0;                          ///< m; each cell's low quantile votes for the plane
+  int min_cell_points = 3;
+  double max_tilt_deg = 20.0;  ///< a steeper "ground" is a wall or a ramp: no plane
+  int min_inliers = 100;
+  int min_cells = 8;
+};
+
+/// Collects candidate returns and fits the ground plane robustly: each cell's low quantile (the
+/// ground is the lowest surface, objects stand on it) gives a robust first plane, refined by least
+/// squares on the returns within a few sigma of their noise of it. A MAV standing on the ground
+/// leaves a handful of returns among thousands and cannot move it.
+class GroundSurvey {
+ public:
+  GroundSurvey(GroundSurveyConfig config, const Eigen::Vector3d& sensor_origin, double range_sigma,
+               double angular_sigma_rad);
+
+  /// A return (world frame); those not looking down enough or out of range are ignored.
+  void add(const Eigen::Vector3f& world);
+  /// Candidates collected so far.
+  std::size_t size() const { return points_.size(); }
+  /// The plane, or none where too little ground was seen (no ground in view, too few returns).
+  std::optional<GroundPlane> estimate() const;
+
+ private:
+  double z_sigma(const Eigen::Vector3d& rel) const;  // height noise of a ground return at `rel`
+
+  GroundSurveyConfig config_;
+  Eigen::Vector3d origin_;
+  double sr_, sa_, tan_min_;
+  std::vector<Eigen::Vector3f> points_;  // relative to the sensor
+};
+
+}  // namespace mavtrack
