@@ -31,8 +31,9 @@ TrackWriter::TrackWriter(const std::filesystem::path& dir)
       csv_path_(dir / "estimates.csv") {
   if (!csv_ || !validations_) throw InputError(fmt::format("{}: cannot open output files", dir.string()));
   csv_ << "t,x,y,z,vx,vy,vz,sigma,stream,points,integration_s,status,confidence,failed_validations\n";
-  validations_ << "t_begin,t_end,iou,dimensions_ok,valid,observed_voxels,expected_voxels,extent_x,extent_y,extent_z,"
-                  "observed_points,expected_points\n";
+  validations_
+      << "t_begin,t_end,iou,dimensions_ok,oversized,valid,observed_voxels,expected_voxels,extent_x,extent_y,extent_z,"
+         "observed_points,expected_points,allowed_x,allowed_y\n";
   csv_.flush();
   validations_.flush();
 }
@@ -46,16 +47,18 @@ void TrackWriter::write(const Estimate& e) {
 }
 
 void TrackWriter::write(const ValidationResult& v) {
-  validations_ << fmt::format("{:.6f},{:.6f},{:.4f},{},{},{},{},{:.4f},{:.4f},{:.4f},{},{:.2f}\n", ns_to_s(v.t_begin),
-                              ns_to_s(v.t_end), v.iou, v.dimensions_ok ? 1 : 0, v.valid ? 1 : 0, v.observed_voxels,
-                              v.expected_voxels, v.observed_extent.x(), v.observed_extent.y(), v.observed_extent.z(),
-                              v.observed_points, v.expected_points);
+  validations_ << fmt::format("{:.6f},{:.6f},{:.4f},{},{},{},{},{},{:.4f},{:.4f},{:.4f},{},{:.2f},{:.4f},{:.4f}\n",
+                              ns_to_s(v.t_begin), ns_to_s(v.t_end), v.iou, v.dimensions_ok ? 1 : 0, v.oversized ? 1 : 0,
+                              v.valid ? 1 : 0, v.observed_voxels, v.expected_voxels, v.observed_extent.x(),
+                              v.observed_extent.y(), v.observed_extent.z(), v.observed_points, v.expected_points,
+                              v.allowed_extent.x(), v.allowed_extent.y());
   validations_.flush();
 }
 
 void TrackWriter::write(const Demotion& d) {
-  tum_.comment(fmt::format("demoted at {:.6f}: the LF validation rejected {} windows in a row since {:.6f}",
-                           ns_to_s(d.t), d.failed, ns_to_s(d.since)));
+  tum_.comment(fmt::format(
+      "demoted at {:.6f}: the LF validation found the cloud larger than the MAV in {} windows in a row since {:.6f}",
+      ns_to_s(d.t), d.failed, ns_to_s(d.since)));
 }
 
 nlohmann::json demotions_json(const std::vector<Demotion>& demotions) {

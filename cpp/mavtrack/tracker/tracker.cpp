@@ -941,6 +941,7 @@ void Tracker::run_validation(TimeNs t_end) {
     failed_validations_ = 0;
     return;
   }
+  if (!r.oversized) return;
   if (failed_validations_++ == 0) failing_since_ = r.t_begin;
   if (config_.validator.demote_after > 0 && failed_validations_ >= config_.validator.demote_after &&
       status_ != TrackStatus::lost)

@@ -32,8 +32,8 @@ struct Estimate {
   int points = 0;                  ///< points of that frame's MAV cluster (0: no measurement)
   double integration_s = 0;        ///< that frame's integration time
   double confidence = 0;           ///< 0..1: track state and LF validation verdicts
-  /// How many LF validations of this track have failed in a row since the last that passed
-  /// (validator.demote_after of them demote it).
+  /// LF validations that rejected this track as oversized in a row, since the last that passed
+  /// (validator.demote_after of them demote it): > 0 marks an estimate as suspect.
   int failed_validations = 0;
 };
 
@@ -41,7 +41,7 @@ struct Estimate {
 struct Demotion {
   TimeNs t = 0;                                 ///< when
   TimeNs since = 0;                             ///< start of the first failed validation window of the run
-  int failed = 0;                               ///< failed validations in a row
+  int failed = 0;                               ///< validations in a row that rejected the track as oversized
   Eigen::Vector3d p = Eigen::Vector3d::Zero();  ///< where the demoted track was
 };
 

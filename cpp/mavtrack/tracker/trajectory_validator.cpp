@@ -284,6 +284,8 @@ ValidationResult TrajectoryValidator::validate(std::span<const StateSample> stat
   const bool vert_ok = vertical.empty() || (static_cast<int>(vertical.size()) >= min_pts &&
                                             res.observed_extent.y() <= res.allowed_extent.y());
   res.dimensions_ok = cross_ok && vert_ok;
+  res.oversized = (static_cast<int>(cross.size()) >= min_pts && res.observed_extent.x() > res.allowed_extent.x()) ||
+                  (static_cast<int>(vertical.size()) >= min_pts && res.observed_extent.y() > res.allowed_extent.y());
   res.valid = res.iou > config_.iou_threshold && res.dimensions_ok;
   return res;
 }

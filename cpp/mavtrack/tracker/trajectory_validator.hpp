@@ -49,8 +49,9 @@ struct ValidatorConfig {
   /// missed when empty nor as clutter when hit, so sparse far segments do not sink the IoU.
   double min_expected = 0.5;
   int min_dimension_points = 10;  ///< fewer observed points cannot confirm the dimensions
-  /// A track whose validations fail this many windows in a row (lf_period_s apart) is demoted:
-  /// lost, and searched for anew as at an automatic start (Tracker::demote). 0: never.
+  /// A track rejected as oversized by this many validations in a row (lf_period_s apart; windows
+  /// that fail for too few points neither count nor break the run, a valid one breaks it) is
+  /// demoted: lost, and searched for anew as at an automatic start (Tracker::demote). 0: never.
   int demote_after = 3;
 };
 
@@ -58,6 +59,10 @@ struct ValidationResult {
   TimeNs t_begin = 0, t_end = 0;
   double iou = 0;
   bool dimensions_ok = false;
+  /// The observed cloud is wider than the MAV can be on an axis with enough points to tell: the
+  /// track follows something larger (a wall, a column, a person, the ground). A window that fails
+  /// for too few points proves nothing of the kind.
+  bool oversized = false;
   bool valid = false;
   int observed_voxels = 0, expected_voxels = 0;
   /// 5-95 % spread of the observed cloud around the path: x = horizontal cross-track, y = vertical,
