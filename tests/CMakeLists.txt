@@ -1,7 +1,9 @@
-# One GoogleTest executable per component: tests/<component>/*.cpp -> <component>_test.
+# One GoogleTest executable per component: tests/<component>/*.cpp -> <component>_test. The e2e
+# tests (every shipped scenario through whole runs) carry the label "slow": the sanitizer run
+# leaves them out.
 include(GoogleTest)
 set(MAVTRACK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Reference data (may be absent)")
-foreach(component core sim io tracker eval cli)
+foreach(component core sim io tracker eval cli e2e)
   file(GLOB sources CONFIGURE_DEPENDS ${component}/*.cpp)
   if(NOT sources)
     continue()
@@ -13,7 +15,11 @@ foreach(component core sim io tracker eval cli)
     MAVTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MAVTRACK_CLI="$<TARGET_FILE:mavtrack>")
   add_dependencies(${component}_test mavtrack)
-  gtest_discover_tests(${component}_test DISCOVERY_TIMEOUT 60)
+  if(component STREQUAL "e2e")
+    gtest_discover_tests(${component}_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow)
+  else()
+    gtest_discover_tests(${component}_test DISCOVERY_TIMEOUT 60)
+  endif()
 endforeach()
 
 # The report test decodes the PNG screenshots of headless Chromium.

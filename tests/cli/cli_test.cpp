@@ -143,7 +143,10 @@ TEST_F(Cli, SimulateThenTrackMatchesTheInMemoryEvaluation) {
   EXPECT_FALSE(fs::exists(plain / "trajectory_smoothed.tum"));
   const auto csv = lines(trk / "estimates.csv");
   ASSERT_FALSE(csv.empty());
-  EXPECT_EQ(csv[0], "t,x,y,z,vx,vy,vz,sigma,stream,points,integration_s,status,confidence");
+  EXPECT_EQ(csv[0], "t,x,y,z,vx,vy,vz,sigma,stream,points,integration_s,status,confidence,failed_validations");
+  // Every estimate and validation, to the digit.
+  EXPECT_EQ(csv, lines(ev / "estimates.csv"));
+  EXPECT_EQ(lines(trk / "validations.csv"), lines(ev / "validations.csv"));
   const auto summary = nlohmann::json::parse(read_file(trk / "summary.json"));
   EXPECT_EQ(summary["points_processed"].get<long>(), 4 * 240000);
   EXPECT_EQ(summary["error"].get<std::string>(), "");

@@ -73,8 +73,8 @@ std::vector<Row> estimates(const fs::path& dir) {
     std::vector<std::string> cells;
     std::stringstream ss(ls[i]);
     for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    EXPECT_EQ(cells.size(), 13u) << "estimates.csv line " << i + 1 << ": " << ls[i];
-    if (cells.size() != 13) continue;
+    EXPECT_EQ(cells.size(), 14u) << "estimates.csv line " << i + 1 << ": " << ls[i];
+    if (cells.size() != 14) continue;
     Row r;
     r.t = std::stod(cells[0]);
     for (int k = 0; k < 3; ++k) r.p[k] = std::stod(cells[1 + k]);
@@ -96,6 +96,7 @@ std::size_t check_tum(const fs::path& dir) {
     const char* name = k == 0 ? "trajectory.tum" : "trajectory_smoothed.tum";
     double last = -std::numeric_limits<double>::infinity();
     for (const std::string& l : lines(dir / name)) {
+      if (l.starts_with('#')) continue;  // a demotion's note
       std::istringstream in(l);
       std::array<double, 8> v{};
       for (double& x : v) EXPECT_TRUE(static_cast<bool>(in >> x)) << name << ": " << l;

@@ -1,5 +1,6 @@
 #include "mavtrack/tracker/tracker.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -739,6 +740,136 @@ TEST(Tracker, SkipsNoReturnsAndNonFinitePoints) {
     EXPECT_TRUE(e.p.allFinite());
     EXPECT_NE(e.status, TrackStatus::lost);
   }
+}
+
+// The ground height is not given: the tracker fits the ground plane to the scene's first second.
+// A Tello resting on the ground at 5, 10 and 15 m (its 41 mm body lies within the ground's noise
+// band at that range) is tracked from the start, then takes off; the plane is within 3 cm, and
+// the track as good as with the ground given.
+TEST(Tracker, TheGroundFromTheSceneHoldsAMavRestingOnIt) {
+  for (const SensorModel model : {SensorModel::horizon, SensorModel::avia})
+    for (const double d : {5.0, 10.0, 15.0}) {
+      const double g = -0.7, z0 = g + 0.5 * 0.041;
+      // 3 s on the ground, then up to 1 m above it.
+      std::vector<double> ts;
+      std::vector<Eigen::Vector3d> ps, vs;
+      for (double t = 0; t <= 5.0; t += 0.01) {
+        const double up = std::clamp((t - 3.0) / 1.2, 0.0, 1.0), s = up * up * (3 - 2 * up);
+        ts.push_back(t);
+        ps.emplace_back(d, 0.4, z0 + s * (g + 1.0 - z0));
+        vs.emplace_back(0, 0, t > 3.0 && t < 4.2 ? 6 * up * (1 - up) / 1.2 * (g + 1.0 - z0) : 0.0);
+      }
+      Scenario sc = make_scenario(Trajectory(ts, ps, vs), 11);
+      sc.sensor.model = model;
+      sc.scene.ground_z = g;
+      TrackerConfig cfg;
+      cfg.sensor = model;
+      const FlightRun r = fly(sc, cfg);
+      const std::string name = fmt::format("{} resting at {} m", to_string(model), d);
+      report(name.c_str(), r);
+      ASSERT_TRUE(r.ground.has_value()) << name;
+      EXPECT_NEAR(*r.ground, g, 0.03) << name;
+      // As good as with the ground given.
+      cfg.ground_z = g;
+      const FlightRun given = fly(sc, cfg);
+      report("  ground given", given);
+      EXPECT_NEAR(r.metrics.ate_rmse_m, given.metrics.ate_rmse_m, 0.01) << name;
+      EXPECT_GE(r.metrics.persistence, given.metrics.persistence - 0.01) << name;
+      EXPECT_GE(r.metrics.persistence, 0.95) << name;
+      for (const Estimate& e : r.estimates)
+        if (ns_to_s(e.t) < 3.0) {
+          EXPECT_NE(e.status, TrackStatus::lost) << name << " at " << ns_to_s(e.t);
+          EXPECT_LT((e.p - ps.front()).norm(), 0.1) << name << " at " << ns_to_s(e.t);
+        }
+    }
+}
+
+// A track started on something that is not the MAV (a wrong cue): the extraction's size and count
+// tests or, where the object's returns pass them, the LF validation's demotion end the false
+// track within three validations, and the search that follows finds the MAV.
+TEST(Tracker, AFalseStartEndsAndTheMavIsFound) {
+  const std::filesystem::path dir = std::filesystem::path(MAVTRACK_SOURCE_DIR) / "config/scenarios/adversity";
+  struct FalseStart {
+    const char* name;
+    const char* scenario;
+    Eigen::Vector3d at;
+  };
+  const std::vector<FalseStart> starts = {
+      {"column", "wall_and_column.yaml", {4.38, -1.6, 1.2}},      // the column's face
+      {"wall corner", "wall_and_column.yaml", {7.98, 5.9, 1.5}},  // the wall's end
+      {"person", "person_crossing.yaml", {6.3, -0.2, 1.45}},      // a standing person's chest
+      {"larger drone", "second_drone.yaml", {7.6, 2.0, 1.6}},     // a 0.5 m drone hovering
+  };
+  for (const FalseStart& f : starts) {
+    Scenario sc = load_scenario(dir / f.scenario);
+    sc.duration = 14.0;
+    // The person and the larger drone stand and hover where the track starts.
+    if (!sc.distractors.empty()) {
+      sc.distractors.resize(1);
+      const Eigen::Vector3d c = f.at - Eigen::Vector3d(0, 0, std::string(f.name) == "person" ? 0.575 : 0.0);
+      sc.distractors[0].trajectory = hover(c, sc.duration);
+    }
+    Simulator sim(sc);
+    Tracker tracker(config_for_scenario(sc, TrackerConfig{}));
+    std::vector<Estimate> est;
+    std::vector<Demotion> demotions;
+    TrackSink sink;
+    sink.estimate = [&](const Estimate& e) { est.push_back(e); };
+    sink.demotion = [&](const Demotion& d) { demotions.push_back(d); };
+    run_tracker(sim, tracker, sink, TrackStart{f.at});
+    const Trajectory& gt = sc.target.trajectory;
+    // How long the track claimed a position more than 0.3 m off the MAV, and from when it is on
+    // the MAV (tracking, within 0.3 m).
+    double false_s = 0, last_t = 0, found = -1;
+    int on = 0, after = 0;
+    for (const Estimate& e : est) {
+      const double t = ns_to_s(e.t);
+      const bool claimed = e.status != TrackStatus::lost, near = (e.p - gt.position(t)).norm() < 0.3;
+      if (claimed && !near) false_s += t - last_t;
+      if (found < 0 && e.status == TrackStatus::tracking && near) found = t;
+      if (found >= 0) {
+        ++after;
+        on += claimed && near;
+      }
+      last_t = t;
+    }
+    std::printf(
+        "false start on the %-12s false track %.2f s, demotions %zu (first at %.2f s), on the MAV from %.2f s "
+        "(%.3f of the estimates after)\n",
+        f.name, false_s, demotions.size(), demotions.empty() ? -1.0 : ns_to_s(demotions.front().t), found,
+        after ? static_cast<double>(on) / after : 0.0);
+    // The false track ends by the third validation at the latest (demote_after = 3, one a second).
+    EXPECT_LE(false_s, 3.5) << f.name;
+    ASSERT_GT(found, 0.0) << f.name;
+    EXPECT_GE(static_cast<double>(on) / after, 0.9) << f.name;
+  }
+}
+
+// corridor_35m: the Tello flies beyond where the Horizon still sees it (30 m), the lost search
+// takes the corridor's walls, hopping from one patch to the next. Each validation finds the cloud
+// larger than the MAV: the track is demoted after demote_after of them, where without the demotion
+// it stays on the walls to the end.
+TEST(Tracker, AFalseTrackTheValidationRejectsIsDemoted) {
+  Scenario sc = load_scenario(std::filesystem::path(MAVTRACK_SOURCE_DIR) / "config/scenarios/corridor_35m.yaml");
+  TrackerConfig cfg = config_for_scenario(sc, TrackerConfig{});
+  const EvalResult on = evaluate(sc, cfg);
+  cfg.validator.demote_after = 0;
+  const EvalResult off = evaluate(sc, cfg);
+  std::printf("corridor_35m: false track %.2f s with demotion (%zu), %.2f s without\n", on.metrics.false_track_s,
+              on.demotions.size(), off.metrics.false_track_s);
+  ASSERT_FALSE(on.demotions.empty());
+  EXPECT_TRUE(off.demotions.empty());
+  const Demotion& d = on.demotions.front();
+  EXPECT_EQ(d.failed, 3);
+  // Three validations a second apart after the first one that rejected the track (whose window
+  // began at `since`, 2 s before it).
+  EXPECT_LE(ns_to_s(d.t - d.since), 2.0 + 3.0 + 0.1);
+  EXPECT_LT(on.metrics.false_track_s, off.metrics.false_track_s - 2.0);
+  // The demoted track's last estimate is lost; the next one, if any, comes from the new search.
+  const auto it = std::find_if(on.estimates.begin(), on.estimates.end(), [&](const Estimate& e) { return e.t == d.t; });
+  ASSERT_NE(it, on.estimates.end());
+  EXPECT_EQ(it->status, TrackStatus::lost);
+  EXPECT_EQ(it->failed_validations, 3);
 }
 
 }  // namespace

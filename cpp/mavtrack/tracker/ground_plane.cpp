@@ -125,6 +125,28 @@ std::optional<GroundPlane> GroundSurvey::estimate() const {
         plane);
   }
 
+  // The cells the plane rests on must cover an area, not a line: their span across the narrowest
+  // direction of their spread (10-90 %, so that a stray cell does not make one).
+  {
+    std::vector<Eigen::Vector2d> on;
+    Eigen::Vector2d m = Eigen::Vector2d::Zero();
+    for (std::size_t i = 0; i < cells.size(); ++i)
+      if (w[i] > 0.5) {
+        on.emplace_back(cells[i].x, cells[i].y);
+        m += on.back();
+      }
+    if (static_cast<int>(on.size()) < config_.min_cells) return std::nullopt;
+    m /= static_cast<double>(on.size());
+    Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
+    for (const Eigen::Vector2d& q : on) c += (q - m) * (q - m).transpose();
+    // The narrowest direction: the eigenvector of the smaller eigenvalue.
+    const double angle = 0.5 * std::atan2(2.0 * c(0, 1), c(0, 0) - c(1, 1)) + 0.5 * std::numbers::pi;
+    const Eigen::Vector2d narrow(std::cos(angle), std::sin(angle));
+    std::vector<double> across;
+    for (const Eigen::Vector2d& q : on) across.push_back(narrow.dot(q));
+    if (!(quantile(across, 0.9) - quantile(across, 0.1) >= config_.min_span)) return std::nullopt;
+  }
+
   // Least squares on the returns within a few sigma of the plane, each weighted by its noise.
   std::vector<double> sigma(points_.size());
   for (std::size_t i = 0; i < points_.size(); ++i) sigma[i] = std::max(z_sigma(points_[i].cast<double>()), 1e-3);

@@ -34,6 +34,9 @@ struct GroundSurveyConfig {
   double max_tilt_deg = 20.0;  ///< a steeper "ground" is a wall or a ramp: no plane
   int min_inliers = 100;
   int min_cells = 8;
+  /// The plane's cells must span this far (m, 10-90 % of them) across their narrowest direction:
+  /// a row of cells (a wall's foot) fixes no tilt across it.
+  double min_span = 2.0;
 };
 
 /// Collects candidate returns and fits the ground plane robustly: each cell's low quantile (the

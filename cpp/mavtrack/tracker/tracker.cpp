@@ -863,6 +863,9 @@ void Tracker::run_frame(Stream& s) {
       used = ex.points;
     }
     if (used > 0) {
+      // A lost track found again is judged on its own states, not on the path that led to it;
+      // the run of rejections goes on (a false track hopping between walls is still one).
+      if (searching) history_.clear();
       last_measurement_t_ = std::max(last_measurement_t_, m.t);
       status_ = TrackStatus::tracking;
       const KalmanState post = kf_.predict(last_measurement_t_);
