@@ -629,9 +629,12 @@ TEST(Tracker, BackgroundModelKeepsTheTrackAlongAWallAtThirtyCentimetres) {
 // track climbing the wall for 2.7 s); weighed against the rival clusters around it, it is refused.
 TEST(Tracker, LoneWallReturnsAreWeighedAgainstTheClutterAroundThem) {
   Scenario sc = load_scenario(std::filesystem::path(MAVTRACK_SOURCE_DIR) / "config/scenarios/adversity/wall_avia.yaml");
+  // The flight leaves the Avia's 70 deg circle unless the robot turns to keep it in view.
+  EvalOptions closed_loop;
+  closed_loop.keep_in_fov = true;
   for (const std::uint64_t seed : {1, 2, 3}) {
     sc.seed = seed;
-    const EvalResult r = evaluate(sc, config_for_scenario(sc, TrackerConfig{}));
+    const EvalResult r = evaluate(sc, config_for_scenario(sc, TrackerConfig{}), closed_loop);
     std::printf("wall_avia seed %d: ATE RMSE %.4f m  max %.3f m  persistence %.4f  false track %.2f s\n",
                 static_cast<int>(seed), r.metrics.ate_rmse_m, r.metrics.max_error_m, r.metrics.persistence,
                 r.metrics.false_track_s);
