@@ -11,6 +11,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
 #include <tuple>
@@ -19,9 +20,11 @@
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/eval/density_study.hpp"
 #include "mavtrack/eval/validation_study.hpp"
+#include "mavtrack/io/scan_table.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/svg_plot.hpp"
 #include "mavtrack/io/track_output.hpp"
+#include "mavtrack/sim/revisit.hpp"
 #include "mavtrack/sim/trajectory.hpp"
 #include "options.hpp"
 #include "report.hpp"
@@ -38,7 +41,9 @@ struct Context {
   TrackerConfig config;
   std::string mode;
   int threads = 1;
-  bool quick = false;  ///< small grids (smoke tests of the report)
+  bool quick = false;                 ///< small grids (smoke tests of the report)
+  std::optional<SensorModel> sensor;  ///< patterns: only this sensor
+  std::string pattern_file;           ///< patterns: this Livox scan table drives `sensor`
 };
 
 /// One evaluation: a scenario file, optionally with another sensor, in one tracker mode.
@@ -419,6 +424,94 @@ Section adversity(const Context& ctx) {
   return s;
 }
 
+/// Scan-pattern statistics of every sensor (or of --sensor, optionally driven by a --pattern scan
+/// table): FoV coverage vs integration time, and the revisit statistics of small targets.
+Section patterns(const Context& ctx) {
+  const std::vector<double> times = {0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0, 4.0};
+  const std::vector<double> cells = {0.28, 0.5};
+  std::vector<SensorModel> sensors = ctx.sensor ? std::vector<SensorModel>{*ctx.sensor} : all_sensor_models();
+  std::shared_ptr<const ScanPattern::Table> table;
+  if (!ctx.pattern_file.empty()) table = load_scan_table(ctx.pattern_file);
+  const RevisitOptions opt;
+  struct Result {
+    std::vector<std::vector<double>> coverage;  // per cell size, per time
+    std::vector<TargetRevisit> revisit;
+  };
+  std::vector<Result> results(sensors.size());
+  tbb::parallel_for(std::size_t{0}, sensors.size(), [&](std::size_t i) {
+    const ScanPattern p = table ? ScanPattern(sensors[i], table) : ScanPattern(sensors[i], opt.seed);
+    for (double c : cells) results[i].coverage.push_back(fov_coverage_curve(p, times, c));
+    results[i].revisit = revisit_statistics(p, opt);
+    fmt::print("patterns: {} done\n", to_string(sensors[i]));
+    std::fflush(stdout);
+  });
+  const std::string source = table ? fmt::format("scan table {}", ctx.pattern_file) : "built-in pattern, seed 1";
+  Section s{"patterns", "Scan patterns: coverage and revisits", "", {}, {}, {}};
+  s.text = fmt::format(
+      "Scan-pattern statistics ({}). Coverage: fraction of equal-area cells of the FoV that a beam centre fell into "
+      "(beams as points). Revisits: {} targets at random directions in the FoV (seed {}), {:g} s of scanning; a beam "
+      "hits a target when it falls within its radius. A pass is a run of hits less than {:g} ms apart; the "
+      "intervals between consecutive hits (one wrapping around the window) tile the time, and the time-weighted "
+      "gap is the interval a tracker sits in at a random moment (median, 95th percentile over all directions); the "
+      "worst gap is the longest interval per direction (median, 95th percentile over the directions); empty frames: "
+      "the fraction of {:g} ms frames without a hit (docs/SIMULATOR.md, \"Revisit statistics\").",
+      source, opt.directions, opt.seed, opt.duration_s, 1000 * opt.pass_gap_s, 1000 * opt.frame_s);
+  Table cov{{"sensor", "cell"}, {}};
+  for (double t : times) cov.header.push_back(fmt::format("{:g} s", t));
+  Table rev{{"sensor", "target", "hits/s", "passes/s", "gap median (ms)", "gap p95 (ms)", "worst gap median (ms)",
+             "worst gap p95 (ms)", "empty 100 ms frames"},
+            {}};
+  std::ofstream cov_csv(ctx.out / "coverage.csv"), rev_csv(ctx.out / "revisit.csv");
+  cov_csv << "sensor,cell_deg,duration_s,coverage\n";
+  rev_csv << "sensor,target_deg,hits_per_s,passes_per_s,gap_median_s,gap_p95_s,worst_gap_median_s,worst_gap_p95_s,"
+             "empty_frame_fraction\n";
+  nlohmann::json json = {{"source", source},
+                         {"directions", opt.directions},
+                         {"seed", opt.seed},
+                         {"duration_s", opt.duration_s},
+                         {"pass_gap_s", opt.pass_gap_s},
+                         {"frame_s", opt.frame_s},
+                         {"sensors", nlohmann::json::array()}};
+  for (std::size_t i = 0; i < sensors.size(); ++i) {
+    const std::string name(to_string(sensors[i]));
+    nlohmann::json js = {{"sensor", name}, {"coverage", nlohmann::json::array()}, {"revisit", nlohmann::json::array()}};
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      std::vector<std::string> row{name, fmt::format("{:g} deg", cells[c])};
+      for (std::size_t k = 0; k < times.size(); ++k) {
+        const double v = results[i].coverage[c][k];
+        row.push_back(fmt::format("{:.1f} %", 100 * v));
+        cov_csv << fmt::format("{},{:g},{:g},{:.4f}\n", name, cells[c], times[k], v);
+        js["coverage"].push_back({{"cell_deg", cells[c]}, {"duration_s", times[k]}, {"coverage", v}});
+      }
+      cov.rows.push_back(row);
+    }
+    for (const TargetRevisit& r : results[i].revisit) {
+      rev.rows.push_back({name, fmt::format("{:g} deg", r.target_deg), fmt::format("{:.0f}", r.hits_per_s),
+                          fmt::format("{:.1f}", r.passes_per_s), fmt::format("{:.0f}", 1000 * r.gap_median_s),
+                          fmt::format("{:.0f}", 1000 * r.gap_p95_s), fmt::format("{:.0f}", 1000 * r.worst_gap_median_s),
+                          fmt::format("{:.0f}", 1000 * r.worst_gap_p95_s),
+                          fmt::format("{:.1f} %", 100 * r.empty_frame_fraction)});
+      rev_csv << fmt::format("{},{:g},{:.2f},{:.3f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n", name, r.target_deg,
+                             r.hits_per_s, r.passes_per_s, r.gap_median_s, r.gap_p95_s, r.worst_gap_median_s,
+                             r.worst_gap_p95_s, r.empty_frame_fraction);
+      js["revisit"].push_back({{"target_deg", r.target_deg},
+                               {"hits_per_s", r.hits_per_s},
+                               {"passes_per_s", r.passes_per_s},
+                               {"gap_median_s", r.gap_median_s},
+                               {"gap_p95_s", r.gap_p95_s},
+                               {"worst_gap_median_s", r.worst_gap_median_s},
+                               {"worst_gap_p95_s", r.worst_gap_p95_s},
+                               {"empty_frame_fraction", r.empty_frame_fraction}});
+    }
+    json["sensors"].push_back(js);
+  }
+  std::ofstream(ctx.out / "patterns.json") << json.dump(2) << "\n";
+  if (!cov_csv.flush() || !rev_csv.flush())
+    throw InputError(fmt::format("{}: cannot write the pattern tables", ctx.out.string()));
+  s.tables = {cov, rev};
+  return s;
+}
+
 /// Fraction of `v` satisfying `pred` (0 for an empty sample).
 template <class T, class Pred>
 double fraction(const std::vector<T>& v, Pred pred) {
@@ -664,7 +757,7 @@ Section validation(const Context& ctx) {
 
 void add_experiment(CLI::App& app) {
   struct Args {
-    std::string name, out, config, mode = "adaptive", scenarios = "config/scenarios";
+    std::string name, out, config, mode = "adaptive", scenarios = "config/scenarios", sensor, pattern;
     int jobs = 0;
     bool quick = false;
   };
@@ -672,16 +765,21 @@ void add_experiment(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("experiment", "Run the experiments; tables, figures and DIR/report.html");
   cmd->add_option(
          "name", args->name,
-         "density | speed | trajectories | sensors | real-flights | validation | adversity | all (see docs/RESULTS.md)")
+         "density | speed | trajectories | sensors | real-flights | validation | adversity | patterns | all (see "
+         "docs/RESULTS.md; patterns: docs/SIMULATOR.md)")
       ->required()
-      ->check(CLI::IsMember(
-          {"density", "speed", "trajectories", "sensors", "real-flights", "validation", "adversity", "all"}));
+      ->check(CLI::IsMember({"density", "speed", "trajectories", "sensors", "real-flights", "validation", "adversity",
+                             "patterns", "all"}));
   cmd->add_option("--out", args->out, "Output directory")->required();
   cmd->add_option("--config", args->config, "Tracker configuration (YAML)");
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ (sensors, real-flights)");
   cmd->add_option("--scenarios", args->scenarios, "Scenario folder (default config/scenarios)");
   cmd->add_option("--jobs", args->jobs, "Parallel runs (default: all cores)");
   cmd->add_flag("--quick", args->quick, "Small grids for a quick check of the report (validation)");
+  cmd->add_option("--sensor", args->sensor, "patterns: only this sensor model (horizon, avia, mid40, ...)");
+  cmd->add_option(
+      "--pattern", args->pattern,
+      "patterns: a Livox scan table (docs/FORMATS.md) that drives --sensor instead of its built-in pattern");
   cmd->callback([args] {
     Context ctx;
     ctx.config = make_config(args->config, "");
@@ -690,6 +788,17 @@ void add_experiment(CLI::App& app) {
     ctx.out = args->out;
     ctx.scenarios = args->scenarios;
     ctx.quick = args->quick;
+    if (!args->sensor.empty()) {
+      ctx.sensor = parse_sensor_model(args->sensor);
+      if (!ctx.sensor) throw InputError(fmt::format("--sensor '{}': unknown sensor model", args->sensor));
+    }
+    if (!args->pattern.empty()) {
+      if (!ctx.sensor)
+        throw InputError("--pattern: needs --sensor (the model whose point rate and FoV the table uses)");
+      if (!std::filesystem::is_regular_file(args->pattern))
+        throw InputError(fmt::format("--pattern: file not found: {}", args->pattern));
+      ctx.pattern_file = args->pattern;
+    }
     ctx.threads = args->jobs > 0 ? args->jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     make_output_dir(ctx.out);
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, ctx.threads);
@@ -697,10 +806,11 @@ void add_experiment(CLI::App& app) {
         {"density", density},           {"speed", speed},
         {"trajectories", trajectories}, {"sensors", sensors},
         {"real-flights", real_flights}, {"validation", validation},
-        {"adversity", adversity}};
+        {"adversity", adversity},       {"patterns", patterns}};
     std::vector<Section> sections;
     for (const auto& [name, run] : all) {
       if (args->name != "all" && args->name != name) continue;
+      if (args->name == "all" && name == "patterns") continue;  // a simulator study, not part of docs/RESULTS.md
       sections.push_back(run(ctx));
       // Markdown tables next to the figures, for docs/RESULTS.md.
       std::ofstream md(ctx.out / (name + ".md"));

@@ -3,6 +3,7 @@
 #include "commands.hpp"
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/io/ply_recording.hpp"
+#include "mavtrack/io/scan_table.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/tum.hpp"
 #include "mavtrack/sim/simulator.hpp"
@@ -16,7 +17,7 @@ namespace mavtrack::cli {
 
 void add_simulate(CLI::App& app) {
   struct Args {
-    std::string scenario, out;
+    std::string scenario, out, pattern;
     std::string format = "driver2", topic = "/livox/lidar";  // .bag output only
     double message_rate = 10.0;
   };
@@ -25,11 +26,20 @@ void add_simulate(CLI::App& app) {
       "simulate", "Simulate a scenario: DIR/recording.ply, DIR/ground_truth.tum and a copy of the scenario");
   cmd->add_option("scenario", args->scenario, "Scenario file (YAML, see docs/FORMATS.md)")->required();
   cmd->add_option("--out", args->out, "Output directory, or a FILE.bag (ROS 1 bag, docs/ROS.md)")->required();
+  cmd->add_option("--pattern", args->pattern,
+                  "A Livox scan table (docs/FORMATS.md) that drives the scenario's sensor instead of its built-in "
+                  "pattern");
   cmd->add_option("--format", args->format, "Bag output: driver2 (PointCloud2) | custommsg (livox_ros_driver)");
   cmd->add_option("--topic", args->topic, "Bag output: point-cloud topic");
   cmd->add_option("--message-rate", args->message_rate, "Bag output: messages per second");
   cmd->callback([args] {
-    const Scenario scenario = load_scenario(args->scenario);
+    Scenario scenario = load_scenario(args->scenario);
+    if (!args->pattern.empty()) {
+      if (!std::filesystem::is_regular_file(args->pattern))
+        throw InputError(fmt::format("--pattern: file not found: {}", args->pattern));
+      scenario.sensor.pattern_table = load_scan_table(args->pattern);
+      scenario.sensor.pattern_file = args->pattern;
+    }
     if (std::filesystem::path(args->out).extension() == ".bag") {
 #ifdef MAVTRACK_HAVE_ROS
       BagWriterOptions opt;

@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "mavtrack/core/error.hpp"
+#include "mavtrack/io/scan_table.hpp"
 #include "mavtrack/io/trajectory_csv.hpp"
 #include "mavtrack/io/yaml_reader.hpp"
 
@@ -71,7 +72,7 @@ class Parser : public YamlReader {
  private:
   SensorSetup sensor(const YAML::Node& n, const std::string& path) const {
     map(n, path);
-    check_keys(n, path, {"model", "position", "rpy", "range_noise", "emit_no_returns", "return_mode"});
+    check_keys(n, path, {"model", "pattern", "position", "rpy", "range_noise", "emit_no_returns", "return_mode"});
     SensorSetup s;
     const YAML::Node m = get(n, "model", path, true);
     const std::string name = string(m, join(path, "model"));
@@ -82,6 +83,17 @@ class Parser : public YamlReader {
       fail(m, join(path, "model"), fmt::format("unknown sensor model '{}' (known: {})", name, fmt::join(names, ", ")));
     }
     s.model = *model;
+    if (const auto v = get(n, "pattern", path, false); v.IsDefined()) {
+      // A Livox scan table replaces the model's built-in pattern.
+      const fs::path file = base_ / string(v, join(path, "pattern"));
+      if (!fs::is_regular_file(file)) fail(v, join(path, "pattern"), fmt::format("file not found: {}", file.string()));
+      try {
+        s.pattern_table = load_scan_table(file);
+      } catch (const InputError& e) {
+        fail(v, join(path, "pattern"), e.what());
+      }
+      s.pattern_file = file.string();
+    }
     if (const auto v = get(n, "position", path, false); v.IsDefined())
       s.pose.position = vec3(v, join(path, "position"));
     if (const auto v = get(n, "rpy", path, false); v.IsDefined()) {

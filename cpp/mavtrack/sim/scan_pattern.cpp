@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "mavtrack/core/pose.hpp"
 #include "mavtrack/core/random.hpp"
@@ -134,6 +135,11 @@ ScanPattern::ScanPattern(SensorModel model, std::uint64_t seed) : spec_(&sensor_
   overscan_deg_ = md.overscan_deg;
 }
 
+ScanPattern::ScanPattern(SensorModel model, std::shared_ptr<const Table> table)
+    : spec_(&sensor_spec(model)), mapping_(Mapping::table), table_(std::move(table)) {
+  if (!table_ || table_->empty()) throw std::invalid_argument("scan pattern: empty scan table");
+}
+
 TimeNs ScanPattern::time(std::int64_t index) const {
   return static_cast<TimeNs>(std::llround(static_cast<double>(index) * spec_->point_interval_ns()));
 }
@@ -146,6 +152,10 @@ std::int64_t ScanPattern::first_index_at(TimeNs t) const {
 }
 
 Eigen::Vector3d ScanPattern::direction(std::int64_t index) const {
+  if (mapping_ == Mapping::table) {
+    const auto n = static_cast<std::int64_t>(table_->size());
+    return (*table_)[static_cast<std::size_t>(((index % n) + n) % n)];
+  }
   const auto x = static_cast<double>(index);
   // One sin/cos per rotor, from the phase in turns (reduced before the multiplication by 2 pi,
   // so long recordings keep full precision); harmonics follow by complex multiplication.
@@ -185,6 +195,10 @@ Eigen::Vector3d ScanPattern::direction(std::int64_t index) const {
 }
 
 double fov_coverage(const ScanPattern& pattern, double duration_s, double cell_deg) {
+  return fov_coverage_curve(pattern, {duration_s}, cell_deg).front();
+}
+
+std::vector<double> fov_coverage_curve(const ScanPattern& pattern, std::vector<double> durations_s, double cell_deg) {
   const SensorSpec& s = pattern.spec();
   const double el_lo = s.fov_v_min_deg, el_hi = s.fov_v_min_deg + s.fov_v_deg;
   const int rows = static_cast<int>(std::ceil((el_hi - el_lo) / cell_deg));
@@ -218,21 +232,30 @@ double fov_coverage(const ScanPattern& pattern, double duration_s, double cell_d
       }
   }
   std::int64_t hit = 0;
-  const auto n = static_cast<std::int64_t>(std::llround(duration_s * s.point_rate));
-  for (std::int64_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d d = pattern.direction(i);
-    const double el = rad_to_deg(std::asin(std::clamp(d.z(), -1.0, 1.0)));
-    const auto r = static_cast<int>(std::floor((el - el_lo) / cell_deg));
-    if (r < 0 || r >= rows) continue;
-    const double az = rad_to_deg(std::atan2(d.y(), d.x()));
-    const int c = std::clamp(static_cast<int>(std::floor((az + 180.0) / 360.0 * cols[r])), 0, cols[r] - 1);
-    std::uint8_t& st = state[static_cast<std::size_t>(first[r] + c)];
-    if (st == 1) {
-      st = 2;
-      ++hit;
+  // One pass over the points, reading the coverage off at each duration (in increasing order).
+  std::vector<std::size_t> order(durations_s.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return durations_s[a] < durations_s[b]; });
+  std::vector<double> out(durations_s.size(), 0.0);
+  std::int64_t i = 0;
+  for (std::size_t k : order) {
+    const auto n = static_cast<std::int64_t>(std::llround(durations_s[k] * s.point_rate));
+    for (; i < n; ++i) {
+      const Eigen::Vector3d d = pattern.direction(i);
+      const double el = rad_to_deg(std::asin(std::clamp(d.z(), -1.0, 1.0)));
+      const auto r = static_cast<int>(std::floor((el - el_lo) / cell_deg));
+      if (r < 0 || r >= rows) continue;
+      const double az = rad_to_deg(std::atan2(d.y(), d.x()));
+      const int c = std::clamp(static_cast<int>(std::floor((az + 180.0) / 360.0 * cols[r])), 0, cols[r] - 1);
+      std::uint8_t& st = state[static_cast<std::size_t>(first[r] + c)];
+      if (st == 1) {
+        st = 2;
+        ++hit;
+      }
     }
+    out[k] = total > 0 ? static_cast<double>(hit) / static_cast<double>(total) : 0.0;
   }
-  return total > 0 ? static_cast<double>(hit) / static_cast<double>(total) : 0.0;
+  return out;
 }
 
 }  // namespace mavtrack

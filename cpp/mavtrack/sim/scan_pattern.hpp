@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "mavtrack/core/point.hpp"
@@ -34,9 +35,16 @@ class ScanPattern {
     az_el,       ///< u = azimuth, v = elevation (elongated patterns: Horizon)
     deflection,  ///< (u, v) = deflection vector off the x axis (prism rosettes: Mid-40/70, Avia, Tele-15)
     spinning,    ///< u = azimuth that turns with rotor 0 at a constant rate, v = elevation (Mid-360)
+    table,       ///< directions read from a scan table, in firing order, wrapping at its end
   };
+  /// Unit beam directions in firing order (a Livox scan table, io/scan_table.hpp).
+  using Table = std::vector<Eigen::Vector3d>;
 
   ScanPattern(SensorModel model, std::uint64_t seed);
+  /// The pattern of a scan table: point i fires at i / point_rate of `model` along
+  /// table[i mod size] (unit vectors); laser i mod lasers. Throws std::invalid_argument when the
+  /// table is empty.
+  ScanPattern(SensorModel model, std::shared_ptr<const Table> table);
 
   const SensorSpec& spec() const { return *spec_; }
   /// Unit beam direction (sensor frame: x forward, y left, z up) of point `index`, fired at
@@ -66,6 +74,7 @@ class ScanPattern {
 
   const SensorSpec* spec_;
   Mapping mapping_ = Mapping::az_el;
+  std::shared_ptr<const Table> table_;
   std::vector<double> rotor_hz_;
   static constexpr std::size_t kMaxRotors = 4;
   std::vector<double> turns_per_point_;  // rotor turns per point
@@ -83,5 +92,8 @@ class ScanPattern {
 /// same solid angle); cells whose centre is in the FoV count, and a cell is covered once a beam
 /// centre falls into it.
 double fov_coverage(const ScanPattern& pattern, double duration_s, double cell_deg = 0.28);
+/// fov_coverage at each of `durations_s`, from one pass over the points.
+std::vector<double> fov_coverage_curve(const ScanPattern& pattern, std::vector<double> durations_s,
+                                       double cell_deg = 0.28);
 
 }  // namespace mavtrack

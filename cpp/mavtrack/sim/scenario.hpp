@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,7 +35,17 @@ struct SensorSetup {
   std::optional<double> range_noise;           ///< overrides the model's 1-sigma range noise (m)
   bool emit_no_returns = true;                 ///< emit (0,0,0) for beams without return, as Livox drivers do
   ReturnMode return_mode = ReturnMode::first;  ///< the Livox factory setting
+  /// A Livox scan table that replaces the model's built-in pattern (`sensor.pattern`), and the
+  /// file it came from (for reports); null: the built-in pattern.
+  std::shared_ptr<const ScanPattern::Table> pattern_table;
+  std::string pattern_file;
 };
+
+/// The scan pattern of a sensor setup: its scan table when it has one, else the model's
+/// built-in pattern with the power-on phases of `seed`.
+inline ScanPattern make_scan_pattern(const SensorSetup& s, std::uint64_t seed) {
+  return s.pattern_table ? ScanPattern(s.model, s.pattern_table) : ScanPattern(s.model, seed);
+}
 
 struct Scenario {
   std::uint64_t seed = 1;

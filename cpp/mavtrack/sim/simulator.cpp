@@ -19,7 +19,7 @@ enum : std::uint64_t { kRangeNoise = 0, kAngleNoise = 1, kDetect = 7, kDetectLat
 }  // namespace
 
 Simulator::Simulator(const Scenario& scenario, SimulatorOptions options)
-    : scenario_(scenario), options_(options), pattern_(scenario.sensor.model, scenario.seed) {
+    : scenario_(scenario), options_(options), pattern_(make_scan_pattern(scenario.sensor, scenario.seed)) {
   const SensorSpec& spec = pattern_.spec();
   range_noise_ = scenario.sensor.range_noise.value_or(spec.range_noise);
   // Detection limit from the data sheet: a 10 % Lambertian target at normal incidence is seen up
