@@ -61,6 +61,34 @@ struct Model {
 const std::vector<Eigen::Vector2d> kSixStack = {{0.0, 1.340},  {0.0, 2.227},  {0.0, -2.232},
                                                 {0.0, -1.339}, {0.0, -0.444}, {0.0, 0.447}};
 
+// Prism rates of Livox's rosette sensors, 7294 rpm and -4664 rpm (121.57 Hz and -77.73 Hz: the
+// figure published for the Mid-40's incommensurable scanning and used by public Avia and Mid-70
+// models). The exact rpm values are used: the ratio is close to 25 : 16, so the rosette nearly
+// closes every 0.206 s and precesses, and the coverage after ~1 s depends on the rates' fourth
+// digit (rounded to 0.01 Hz the Mid-40 covers 84.5 % in 1 s, at the exact rpm 93.6 %).
+constexpr double kPrismHz1 = 7294.0 / 60.0, kPrismHz2 = -4664.0 / 60.0;
+
+// The Mid-360 (docs/SIMULATOR.md): the head spins at spin_hz with decreasing azimuth, its rate
+// varying over the sweep cycle as 1 + rate_c1 cos(phi) + rate_c2 cos(2 phi) (-4 % at the top,
+// phi = 0; +3 % at the bottom, phi = pi); the line's centre sweeps in elevation as
+// el_mid + el_c1 cos(phi) + el_c3 cos(3 phi), phi = 2 pi sweep_hz t (+47.8 deg at t = 0, -4.2 deg
+// at 50 ms, 1.45 deg/ms at the steepest); laser k sits (k - 1.5) steps along a line at angle
+// psi = azimuth + psi_shift (1 - cos phi) / 2 from the horizontal, one step being step_across
+// across and step_el_mid + step_el_c1 cos(phi) in elevation.
+struct SpinSweepParams {
+  double spin_hz = 18.0 + 87.0 / 360.0;  // x 10 Hz: 18.2417 rev per cycle, -87.0 deg per frame
+  double rate_c1 = -0.035, rate_c2 = -0.005;
+  double sweep_hz = 10.0;
+  double el_mid = 21.8, el_c1 = 25.27, el_c3 = 0.73;
+  double step_across = 1.8, step_el_mid = 2.385, step_el_c1 = 0.385;
+  double psi_shift = 30.0;
+};
+constexpr SpinSweepParams kMid360 = [] {
+  SpinSweepParams p;
+  p.spin_hz *= p.sweep_hz;
+  return p;
+}();
+
 // Two counter-rotating wedges of equal deflection `a` (u) and `a * k` (v): the classic rosette,
 // whose petals all pass through the centre, turning by (f1 + f2) per second.
 std::vector<ScanPattern::Term> rosette(double a, double k) {
@@ -87,27 +115,22 @@ Model model_for(SensorModel m) {
       // Rosette over the 70.4 deg circle; the 4.5 deg laser stack adds the extra vertical
       // extent of the quoted 77.2 deg.
       const double a = 0.5 * 35.2, k = (38.6 - 2.232) / 35.2;
-      return {M::deflection, {262.1, -163.905}, rosette(a, k), 0.0, 0.0, kSixStack, 0.6};
+      return {M::deflection, {kPrismHz1, kPrismHz2}, rosette(a, k), 0.0, 0.0, kSixStack, 0.6};
     }
-    case SensorModel::mid40: return {M::deflection, {262.1, -163.905}, rosette(9.6, 1.0), 0.0, 0.0, {{0.0, 0.0}}, 0.0};
-    case SensorModel::mid70: return {M::deflection, {262.1, -163.905}, rosette(17.6, 1.0), 0.0, 0.0, {{0.0, 0.0}}, 0.0};
+    case SensorModel::mid40:
+      return {M::deflection, {kPrismHz1, kPrismHz2}, rosette(9.6, 1.0), 0.0, 0.0, {{0.0, 0.0}}, 0.0};
+    case SensorModel::mid70:
+      return {M::deflection, {kPrismHz1, kPrismHz2}, rosette(17.6, 1.0), 0.0, 0.0, {{0.0, 0.0}}, 0.0};
     case SensorModel::tele15: {
       // Scaled Avia optics: 14.5 deg rosette, laser stack 1.7 deg tall.
       std::vector<Eigen::Vector2d> lasers;
       for (const Eigen::Vector2d& o : kSixStack) lasers.emplace_back(0.0, o.y() * (0.85 / 2.232));
       const double a = 0.5 * 7.25, k = (8.1 - 0.85) / 7.25;
-      return {M::deflection, {262.1, -163.905}, rosette(a, k), 0.0, 0.0, lasers, 0.25};
+      return {M::deflection, {kPrismHz1, kPrismHz2}, rosette(a, k), 0.0, 0.0, lasers, 0.25};
     }
     case SensorModel::mid360:
-      // The head spins at rotor 0's rate; two wedges sweep the elevation band non-repetitively.
-      // The four lasers look in four directions 90 deg apart, staggered vertically.
-      return {M::spinning,
-              {10.1, 173.3, -23.9},
-              {{1, 1, 0.0, 0.0, 20.0, 0.0}, {2, 1, 0.0, 0.0, 8.0, 0.0}},
-              0.0,
-              22.5,
-              {{0.0, -0.75}, {90.0, 0.75}, {180.0, -0.25}, {270.0, 0.25}},
-              0.0};
+      // Spinning head with a swept line of four lasers: parameters in kMid360 (spin_sweep()).
+      return {M::spinning, {kMid360.spin_hz}, {}, 0.0, 0.0, {}, 0.3};
   }
   return model_for(SensorModel::horizon);
 }
@@ -157,6 +180,7 @@ Eigen::Vector3d ScanPattern::direction(std::int64_t index) const {
     return (*table_)[static_cast<std::size_t>(((index % n) + n) % n)];
   }
   const auto x = static_cast<double>(index);
+  if (mapping_ == Mapping::spinning) return spin_sweep(index);
   // One sin/cos per rotor, from the phase in turns (reduced before the multiplication by 2 pi,
   // so long recordings keep full precision); harmonics follow by complex multiplication.
   std::array<double, kMaxRotors> rc{}, rs{};
@@ -179,10 +203,6 @@ Eigen::Vector3d ScanPattern::direction(std::int64_t index) const {
     u += term.uc * c - term.us * s;
     v += term.vc * c - term.vs * s;
   }
-  if (mapping_ == Mapping::spinning) {
-    double turns = turns_per_point_[0] * x + phase_turns_[0];
-    u += 2.0 * std::numbers::pi * (turns - std::floor(turns));
-  }
   if (mapping_ == Mapping::deflection) {
     const double r = std::sqrt(u * u + v * v);
     if (r < 1e-12) return Eigen::Vector3d::UnitX();
@@ -191,6 +211,28 @@ Eigen::Vector3d ScanPattern::direction(std::int64_t index) const {
     return Eigen::Vector3d(sc.c, sr * u, sr * v);
   }
   const SinCos a = sincos_turns(u * kTurnsPerRad), e = sincos_turns(v * kTurnsPerRad);
+  return Eigen::Vector3d(e.c * a.c, e.c * a.s, e.s);
+}
+
+Eigen::Vector3d ScanPattern::spin_sweep(std::int64_t index) const {
+  const SpinSweepParams& p = kMid360;
+  const auto x = static_cast<double>(index);
+  // Sweep phase phi (turns) and its harmonics.
+  const SinCos s1 = sincos_turns(x * (p.sweep_hz / spec_->point_rate));
+  const double sin2 = 2.0 * s1.s * s1.c;
+  const double cos3 = s1.c * (4.0 * s1.c * s1.c - 3.0);
+  // Azimuth (turns, decreasing): the integral of spin_hz (1 + c1 cos phi + c2 cos 2 phi).
+  const double k = p.spin_hz / (2.0 * std::numbers::pi * p.sweep_hz);
+  double az = phase_turns_[0] - x * (p.spin_hz / spec_->point_rate) - k * (p.rate_c1 * s1.s + 0.5 * p.rate_c2 * sin2);
+  az -= std::floor(az);
+  const double el_centre = p.el_mid + p.el_c1 * s1.c + p.el_c3 * cos3;  // degrees
+  // The laser's place on the line, whose angle from the horizontal turns with the azimuth.
+  const SinCos psi = sincos_turns(az + p.psi_shift * (1.0 - s1.c) / 720.0);
+  const double o = static_cast<double>(line(index)) - 0.5 * static_cast<double>(spec_->lasers - 1);
+  const double el = el_centre + o * (p.step_el_mid + p.step_el_c1 * s1.c) * psi.s;
+  const double across = o * p.step_across * psi.c;
+  const SinCos ec = sincos_turns(el_centre / 360.0);
+  const SinCos a = sincos_turns(az + across / (360.0 * ec.c)), e = sincos_turns(el / 360.0);
   return Eigen::Vector3d(e.c * a.c, e.c * a.s, e.s);
 }
 

@@ -34,7 +34,7 @@ class ScanPattern {
   enum class Mapping {
     az_el,       ///< u = azimuth, v = elevation (elongated patterns: Horizon)
     deflection,  ///< (u, v) = deflection vector off the x axis (prism rosettes: Mid-40/70, Avia, Tele-15)
-    spinning,    ///< u = azimuth that turns with rotor 0 at a constant rate, v = elevation (Mid-360)
+    spinning,    ///< a spinning head sweeping a short line of lasers up and down (Mid-360)
     table,       ///< directions read from a scan table, in firing order, wrapping at its end
   };
   /// Unit beam directions in firing order (a Livox scan table, io/scan_table.hpp).
@@ -71,6 +71,8 @@ class ScanPattern {
     int rotor, harmonic;
     double uc, us, vc, vs;  // amplitude * cos/sin of the phase, radians
   };
+
+  Eigen::Vector3d spin_sweep(std::int64_t index) const;
 
   const SensorSpec* spec_;
   Mapping mapping_ = Mapping::az_el;
