@@ -20,8 +20,9 @@ namespace mavtrack {
 /// turns at a constant rate, and each of its harmonics h adds
 ///   u += au cos(h theta_r + pu),  v += av cos(h theta_r + pv)
 /// to the horizontal (u) and vertical (v) deflection. Incommensurate rates make the pattern
-/// non-repetitive. Every laser adds a fixed (u, v) offset; lasers fire round-robin.
-/// Parameters per model: docs/SIMULATOR.md.
+/// non-repetitive. Every laser adds a fixed (u, v) offset; lasers fire round-robin. The Mid-360
+/// has its own model (a spinning head sweeping a short line of lasers up and down), and any model
+/// can be driven by a Livox scan table instead. Parameters per model: docs/SIMULATOR.md.
 class ScanPattern {
  public:
   /// One harmonic of one rotating element (angles in degrees in the tables, radians here).
