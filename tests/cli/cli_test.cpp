@@ -196,3 +196,30 @@ TEST_F(Cli, TrackWithAutomaticStartFindsTheMav) {
 
   EXPECT_EQ(run("track " + (sim / "recording.ply").string() + " --init autox --out " + trk.string()).code, 2);
 }
+
+// `experiment patterns` with a scan table: the tables name the sensor and the table, a bad table
+// names its file and line and exits with 2.
+TEST_F(Cli, PatternsExperimentTakesAScanTable) {
+  std::ofstream table(dir_ / "scan.csv");
+  table << "Time/s,Azimuth/deg,Zenith/deg\n";
+  for (int i = 0; i < 1000; ++i) table << i + 1 << "," << (i % 100) * 0.1 << "," << 90.0 - (i / 100) * 0.1 << "\n";
+  table.close();
+  const Result r = run("experiment patterns --sensor mid40 --pattern " + (dir_ / "scan.csv").string() + " --out " +
+                       (dir_ / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::vector<std::string> rev = lines(dir_ / "out" / "revisit.csv");
+  ASSERT_EQ(rev.size(), 3u);  // header, 0.5 deg, 1 deg
+  EXPECT_EQ(rev[1].rfind("mid40,0.5,", 0), 0u) << rev[1];
+  const nlohmann::json j = nlohmann::json::parse(read_file(dir_ / "out" / "patterns.json"));
+  EXPECT_NE(j["source"].get<std::string>().find("scan.csv"), std::string::npos);
+  ASSERT_EQ(j["sensors"].size(), 1u);
+
+  std::ofstream(dir_ / "bad.csv") << "Time/s,Azimuth/deg,Zenith/deg\n1,0,90\n2,x,90\n";
+  const Result b = run("experiment patterns --sensor mid40 --pattern " + (dir_ / "bad.csv").string() + " --out " +
+                       (dir_ / "out2").string());
+  EXPECT_EQ(b.code, 2);
+  EXPECT_NE(b.output.find("bad.csv:3: column 'Azimuth/deg': not a number: 'x'"), std::string::npos) << b.output;
+  EXPECT_EQ(
+      run("experiment patterns --pattern " + (dir_ / "scan.csv").string() + " --out " + (dir_ / "o3").string()).code,
+      2);  // --pattern needs --sensor
+}
