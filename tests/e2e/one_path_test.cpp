@@ -162,5 +162,28 @@ TEST(OnePath, ChunkingChangesNothing) {
   }
 }
 
+// Real tracks are not demoted: every Horizon replay, whole, in its three draws (closed loop, as
+// the replays' robots turn to keep the MAV in view).
+TEST(OnePath, RealTracksAreNotDemoted) {
+  const fs::path dir = fs::path(MAVTRACK_SOURCE_DIR) / "config/scenarios/real";
+  if (!fs::is_directory(fs::path(MAVTRACK_SHARED_DIR) / "data/trajectories"))
+    GTEST_SKIP() << "reference flights not found at " << MAVTRACK_SHARED_DIR;
+  EvalOptions closed_loop;
+  closed_loop.keep_in_fov = true;
+  int runs = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().filename().string().rfind("horizon_", 0) != 0) continue;
+    for (const std::uint64_t seed : {1, 2, 3}) {
+      Scenario sc = load_scenario(e.path());
+      sc.seed = seed;
+      const EvalResult r = evaluate(sc, TrackerConfig{}, closed_loop);
+      EXPECT_TRUE(r.demotions.empty()) << e.path().stem() << " seed " << seed << ": demoted at "
+                                       << ns_to_s(r.demotions.front().t) << " s";
+      ++runs;
+    }
+  }
+  EXPECT_EQ(runs, 24);
+}
+
 }  // namespace
 }  // namespace mavtrack
