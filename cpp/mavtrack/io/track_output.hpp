@@ -17,7 +17,8 @@ std::string_view to_string(TrackStatus s);
 std::string_view to_string(StreamId s);
 
 /// trajectory.tum (non-lost estimates; identity orientation) + estimates.csv (every estimate:
-/// t, x, y, z, vx, vy, vz, sigma, stream, points, integration time, status, confidence) +
+/// t, x, y, z, vx, vy, vz, sigma, stream, points, integration time, status, confidence,
+/// failed_validations) +
 /// validations.csv, all in `dir`.
 class TrackWriter {
  public:
