@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "mavtrack/core/error.hpp"
+#include "mavtrack/io/scan_table.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/track_output.hpp"
 #include "options.hpp"
@@ -14,7 +15,7 @@ namespace mavtrack::cli {
 
 void add_eval(CLI::App& app) {
   struct Args {
-    std::string scenario, config, mode = "adaptive", json, out, sensor, init = "truth";
+    std::string scenario, config, mode = "adaptive", json, out, sensor, pattern, init = "truth";
     bool fov_control = false;
     std::optional<std::uint64_t> seed;
   };
@@ -28,6 +29,8 @@ void add_eval(CLI::App& app) {
                   "Also write trajectory.tum, trajectory_smoothed.tum, estimates.csv, ground_truth.tum and plots here");
   cmd->add_option("--sensor", args->sensor,
                   "Replace the scenario's sensor model (horizon, avia, mid40, mid70, mid360, tele15)");
+  cmd->add_option("--pattern", args->pattern,
+                  "Drive the sensor from a Livox scan table (docs/FORMATS.md) instead of its built-in pattern");
   cmd->add_option("--init", args->init, "truth (the true start state) | auto (search for the MAV)")
       ->check(CLI::IsMember({"truth", "auto"}));
   cmd->add_option("--seed", args->seed,
@@ -42,6 +45,12 @@ void add_eval(CLI::App& app) {
       const auto model = parse_sensor_model(args->sensor);
       if (!model) throw InputError(fmt::format("--sensor '{}': unknown sensor model", args->sensor));
       scenario.sensor.model = *model;
+    }
+    if (!args->pattern.empty()) {
+      if (!std::filesystem::is_regular_file(args->pattern))
+        throw InputError(fmt::format("--pattern: file not found: {}", args->pattern));
+      scenario.sensor.pattern_table = load_scan_table(args->pattern);
+      scenario.sensor.pattern_file = args->pattern;
     }
     if (args->seed) scenario.seed = *args->seed;
     Progress progress("eval", scenario.duration);

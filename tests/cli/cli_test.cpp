@@ -224,4 +224,15 @@ TEST_F(Cli, PatternsExperimentTakesAScanTable) {
   EXPECT_EQ(
       run("experiment patterns --pattern " + (dir_ / "scan.csv").string() + " --out " + (dir_ / "o3").string()).code,
       2);  // --pattern needs --sensor
+
+  // eval with the table: the Tello 3-6 m ahead lies above the table's 0.9 deg band, so no return
+  // reaches it; a bad table is named.
+  const Result e = run("eval " + (dir_ / "short.yaml").string() + " --pattern " + (dir_ / "scan.csv").string() +
+                       " --json " + (dir_ / "e.json").string());
+  ASSERT_EQ(e.code, 0) << e.output;
+  EXPECT_EQ(nlohmann::json::parse(read_file(dir_ / "e.json"))["returns_on_mav"].get<long>(), 0);
+  const Result eb = run("eval " + (dir_ / "short.yaml").string() + " --pattern " + (dir_ / "bad.csv").string() +
+                        " --json " + (dir_ / "e2.json").string());
+  EXPECT_EQ(eb.code, 2);
+  EXPECT_NE(eb.output.find("bad.csv:3"), std::string::npos) << eb.output;
 }
