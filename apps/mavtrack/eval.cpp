@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 
@@ -17,6 +18,7 @@ void add_eval(CLI::App& app) {
   struct Args {
     std::string scenario, config, mode = "adaptive", json, out, sensor, pattern, init = "truth";
     bool fov_control = false;
+    std::optional<double> ground_z;
     std::optional<std::uint64_t> seed;
   };
   auto args = std::make_shared<Args>();
@@ -24,6 +26,9 @@ void add_eval(CLI::App& app) {
   cmd->add_option("scenario", args->scenario, "Scenario file (YAML)")->required();
   cmd->add_option("--config", args->config, "Tracker configuration (YAML)");
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ");
+  cmd->add_option("--ground-z", args->ground_z,
+                  "Give the tracker this ground height (m), as `track --ground-z` does; by default it fits the ground "
+                  "plane to the scene");
   cmd->add_option("--json", args->json, "Write the metrics to this JSON file")->required();
   cmd->add_option("--out", args->out,
                   "Also write trajectory.tum, trajectory_smoothed.tum, estimates.csv, ground_truth.tum and plots here");
@@ -39,7 +44,9 @@ void add_eval(CLI::App& app) {
                 "Closed loop: turn the simulated robot to keep the MAV in view, as the ROS node does live (without "
                 "it, eval tracks exactly what `simulate` then `track` would)");
   cmd->callback([args] {
-    const TrackerConfig cfg = make_config(args->config, args->mode);
+    TrackerConfig cfg = make_config(args->config, args->mode);
+    if (args->ground_z && !std::isfinite(*args->ground_z)) throw InputError("--ground-z: must be a finite number");
+    if (args->ground_z) cfg.ground_z = args->ground_z;
     Scenario scenario = load_scenario(args->scenario);
     if (!args->sensor.empty()) {
       const auto model = parse_sensor_model(args->sensor);

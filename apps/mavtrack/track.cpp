@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <optional>
 
@@ -50,6 +51,7 @@ void add_track(CLI::App& app) {
     std::string input, init, config, mode = "adaptive", out;
     std::string topic, bag_out;  // ROS bags (docs/ROS.md)
     bool no_smooth = false;
+    std::optional<double> ground_z;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("track", "Track the MAV in a recording");
@@ -66,6 +68,9 @@ void add_track(CLI::App& app) {
       ->required();
   cmd->add_option("--config", args->config, "Tracker configuration (YAML, defaults: config/tracker.yaml)");
   cmd->add_option("--mode", args->mode, "adaptive | fixed:HZ");
+  cmd->add_option("--ground-z", args->ground_z,
+                  "Ground height (m, world frame), overriding sensor.ground_z; without either the ground plane is "
+                  "fitted to the scene's first returns");
   cmd->add_option("--out", args->out, "Output directory")->required();
   cmd->add_flag("--no-smooth", args->no_smooth,
                 "No trajectory_smoothed.tum: memory stays flat however long the recording (the smoothing keeps "
@@ -75,7 +80,9 @@ void add_track(CLI::App& app) {
   cmd->add_option("--bag-out", args->bag_out, "Also write the track as a ROS bag (docs/ROS.md)");
 #endif
   cmd->callback([args] {
-    const TrackerConfig user = make_config(args->config, args->mode);
+    TrackerConfig user = make_config(args->config, args->mode);
+    if (args->ground_z && !std::isfinite(*args->ground_z)) throw InputError("--ground-z: must be a finite number");
+    if (args->ground_z) user.ground_z = args->ground_z;
     const bool auto_init = args->init == "auto";
     TrackStart start;
     if (!auto_init) start.position = parse_vector3(args->init, "--init");

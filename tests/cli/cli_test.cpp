@@ -150,6 +150,20 @@ TEST_F(Cli, SimulateThenTrackMatchesTheInMemoryEvaluation) {
   const auto summary = nlohmann::json::parse(read_file(trk / "summary.json"));
   EXPECT_EQ(summary["points_processed"].get<long>(), 4 * 240000);
   EXPECT_EQ(summary["error"].get<std::string>(), "");
+  // The ground plane fitted to the scene (simulated at z = 0), reported; --ground-z gives it.
+  EXPECT_EQ(summary["ground"]["source"], "estimated");
+  EXPECT_NEAR(summary["ground"]["height_m"].get<double>(), 0.0, 0.01);
+  EXPECT_LT(summary["ground"]["tilt_deg"].get<double>(), 0.1);
+  EXPECT_EQ(summary["demotions"].get<int>(), 0);
+  const fs::path given = dir_ / "given";
+  r = run("track " + (sim / "recording.ply").string() + " --init 3,0,1 --ground-z 0 --out " + given.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto given_summary = nlohmann::json::parse(read_file(given / "summary.json"));
+  EXPECT_EQ(given_summary["ground"]["source"], "given");
+  EXPECT_EQ(given_summary["ground"]["height_m"].get<double>(), 0.0);
+  r = run("track " + (sim / "recording.ply").string() + " --init 3,0,1 --ground-z nan --out " + given.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--ground-z"), std::string::npos) << r.output;
 }
 
 TEST_F(Cli, TruncatedRecordingKeepsEverythingTrackedBeforeTheError) {
