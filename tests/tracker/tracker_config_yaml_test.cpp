@@ -31,6 +31,7 @@ TEST(TrackerConfigYaml, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(f.sensor_pose.yaw, d.sensor_pose.yaw);
   EXPECT_EQ(f.range_noise, d.range_noise);
   EXPECT_EQ(f.ground_z, d.ground_z);
+  EXPECT_EQ(f.ground_survey_s, d.ground_survey_s);
   EXPECT_EQ(f.mode, d.mode);
   EXPECT_EQ(f.fixed_hz, d.fixed_hz);
   expect_same(f.hf, d.hf);
@@ -79,6 +80,7 @@ TEST(TrackerConfigYaml, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(f.acquisition.max_residual, d.acquisition.max_residual);
   EXPECT_EQ(f.acquisition.max_gap_s, d.acquisition.max_gap_s);
   EXPECT_EQ(f.validator.voxel_size, d.validator.voxel_size);
+  EXPECT_EQ(f.validator.demote_after, d.validator.demote_after);
   EXPECT_EQ(f.validator.corridor_margin, d.validator.corridor_margin);
   EXPECT_EQ(f.validator.iou_threshold, d.validator.iou_threshold);
   EXPECT_EQ(f.validator.dimension_tolerance, d.validator.dimension_tolerance);
@@ -136,6 +138,9 @@ TEST(TrackerConfigYaml, RejectsUnknownKeysAndBadValues) {
   expect_error("target: {size: [0.1, 0.1, 2e255]}", "target.size[2]", "beyond 1e6 m");
   expect_error("track: {coast_after_s: 2, lost_after_s: 1}", "track", "coast_after_s");
   expect_error("fixed_hz: .nan", "fixed_hz", "finite");
+  expect_error("sensor: {ground_survey_s: 60}", "sensor.ground_survey_s", "survey time");
+  expect_error("validator: {demote_after: 2.5}", "validator.demote_after", "whole number");
+  expect_error("validator: {demote_after: -1}", "validator.demote_after", "count");
   expect_error("a: [", "cfg.yaml", "YAML syntax error");
 }
 

@@ -93,7 +93,7 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                     if (c.range_noise && !(*c.range_noise > 0)) r.fail(v, p, "must be positive");
                   }
                   if (k == "ground_z") c.ground_z = r.optional_number(v, p);
-                  if (k == "ground_survey_s") c.ground_survey_s = r.non_negative(v, p);
+                  if (k == "ground_survey_s") c.ground_survey_s = r.in_range(v, p, 0.0, 10.0, "survey time (s)");
                 });
           } else if (key == "mode") {
             const std::string m = r.string(n, path);

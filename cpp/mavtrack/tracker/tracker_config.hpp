@@ -45,7 +45,8 @@ struct TrackerConfig {
   /// static scene's returns of the first ground_survey_s (tracker/ground_plane.hpp; the track's
   /// output starts that much later), or, where no ground is in view, estimated around the MAV.
   std::optional<double> ground_z;
-  /// Sensor time surveyed for the ground plane at the start (s); 0: no survey.
+  /// Sensor time surveyed for the ground plane at the start (s, at most 10: its points are held);
+  /// 0: no survey.
   double ground_survey_s = 1.0;
 
   // --- streams ------------------------------------------------------------------------------
