@@ -73,6 +73,19 @@ double largest_sigma(const Eigen::Matrix3d& cov) {
   es.computeDirect(cov, Eigen::EigenvaluesOnly);
   return std::sqrt(std::max(es.eigenvalues().maxCoeff(), 0.0));
 }
+
+// The state `s` as an output estimate at time t.
+Estimate estimate_of(TimeNs t, const KalmanState& s, TrackStatus status, StreamId stream) {
+  Estimate e;
+  e.t = t;
+  e.p = s.p();
+  e.v = s.v();
+  e.cov_p = s.P.topLeftCorner<3, 3>();
+  e.sigma = largest_sigma(e.cov_p);
+  e.status = status;
+  e.stream = stream;
+  return e;
+}
 }  // namespace
 
 Tracker::Tracker(TrackerConfig config)
@@ -897,15 +910,7 @@ void Tracker::run_frame(Stream& s) {
   }
   update_status(to);
 
-  const KalmanState est = kf_.predict(to);
-  Estimate e;
-  e.t = to;
-  e.p = est.p();
-  e.v = est.v();
-  e.cov_p = est.P.topLeftCorner<3, 3>();
-  e.sigma = largest_sigma(e.cov_p);
-  e.status = status_;
-  e.stream = s.id;
+  Estimate e = estimate_of(to, kf_.predict(to), status_, s.id);
   e.points = used;
   e.integration_s = s.integration_s;
   const double state_factor = status_ == TrackStatus::tracking ? 1.0 : status_ == TrackStatus::coasting ? 0.5 : 0.0;
@@ -955,14 +960,7 @@ void Tracker::demote(TimeNs t) {
   const KalmanState at = kf_.predict(t);
   demotions_.push_back({t, failing_since_, failed_validations_, at.p()});
   // The demoted track's last estimate, lost: the outputs show where it ended.
-  Estimate e;
-  e.t = t;
-  e.p = at.p();
-  e.v = at.v();
-  e.cov_p = at.P.topLeftCorner<3, 3>();
-  e.sigma = largest_sigma(e.cov_p);
-  e.status = TrackStatus::lost;
-  e.stream = StreamId::lf;
+  Estimate e = estimate_of(t, at, TrackStatus::lost, StreamId::lf);
   e.failed_validations = failed_validations_;
   estimates_.push_back(e);
   // Searched for as at an automatic start; what the false track sat on becomes background once
