@@ -117,6 +117,10 @@ std::optional<double> Tracker::ground_height(const Eigen::Vector3d& p) const {
 
 void Tracker::begin_ground_survey(TimeNs t, const std::optional<Eigen::Vector3d>& mav) {
   if (plane_ || config_.ground_survey_s <= 0) return;
+  if (survey_) {  // a restart within the survey: it goes on, with the points it holds
+    survey_mav_ = mav;
+    return;
+  }
   survey_.emplace(GroundSurveyConfig{}, config_.sensor_pose.position, config_.range_noise.value_or(spec_->range_noise),
                   deg_to_rad(spec_->angular_noise_deg));
   survey_end_ = t + s_to_ns(config_.ground_survey_s);
