@@ -104,6 +104,9 @@ long peak_rss_kb() {
 
 TrackerConfig tracker_config(const Workload& w, std::optional<double> lf_window) {
   TrackerConfig cfg = config_for_scenario(w.scenario, TrackerConfig{});
+  // The ground given: the latencies are those of the steady state (without it the first
+  // ground_survey_s of points are held for the ground survey, docs/TRACKER.md).
+  cfg.ground_z = w.scenario.scene.ground_z;
   if (lf_window) {
     cfg.lf_window_s = *lf_window;
     cfg.lf_period_s = std::min(cfg.lf_period_s, *lf_window);
