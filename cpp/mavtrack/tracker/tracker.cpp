@@ -399,8 +399,11 @@ void Tracker::process_now(std::span<const Point> chunk) {
     run_events_until(chunk[i].t);
     // Slices lie on a fixed time grid, cut at the events: what a point meets depends on its time
     // alone, never on how the stream was cut into chunks.
-    const TimeNs cell = kMaxSliceNs * (chunk[i].t / kMaxSliceNs - (chunk[i].t % kMaxSliceNs < 0 ? 1 : 0));
-    const TimeNs stop = std::min(next_event(), cell + kMaxSliceNs);
+    // (Saturated at the ends of the time range, where only corrupt times lie.)
+    constexpr TimeNs kMin = std::numeric_limits<TimeNs>::min(), kMax = std::numeric_limits<TimeNs>::max();
+    const TimeNs t = chunk[i].t;
+    const TimeNs cell = t < kMin + kMaxSliceNs ? kMin : kMaxSliceNs * (t / kMaxSliceNs - (t % kMaxSliceNs < 0 ? 1 : 0));
+    const TimeNs stop = std::min(next_event(), cell > kMax - kMaxSliceNs ? kMax : cell + kMaxSliceNs);
     const auto first = chunk.begin() + static_cast<std::ptrdiff_t>(i);
     const auto last = std::partition_point(first, chunk.end(), [&](const Point& p) { return p.t < stop; });
     const auto j = std::max<std::size_t>(static_cast<std::size_t>(last - chunk.begin()), i + 1);
