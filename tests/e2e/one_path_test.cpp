@@ -20,8 +20,11 @@ namespace {
 namespace fs = std::filesystem;
 
 // Long enough for the ground survey, several validations and, on several scenarios, losses and
-// restarts of the track.
-constexpr double kSeconds = 4.0;
+// restarts of the track. The chunking test runs longer: before the prefilter's slices lay on a
+// fixed grid, the earliest divergence between chunkings came 5.4 s into a flight
+// (mid360_HolybroStdn01); over whole flights (MAVTRACK_E2E_SECONDS=100) 10 of the 87 runs
+// differed.
+constexpr double kSeconds = 4.0, kChunkingSeconds = 6.0;
 
 struct Case {
   fs::path file;
@@ -49,12 +52,12 @@ std::vector<Case> shipped_cases() {
   return cases;
 }
 
-Scenario load_case(const Case& c) {
+// The first `seconds` of the case's scenario (MAVTRACK_E2E_SECONDS overrides).
+Scenario load_case(const Case& c, double seconds) {
   Scenario sc = load_scenario(c.file);
   if (c.seed) sc.seed = c.seed;
-  static const double cap =
-      std::getenv("MAVTRACK_E2E_SECONDS") ? std::atof(std::getenv("MAVTRACK_E2E_SECONDS")) : kSeconds;
-  sc.duration = std::min(sc.duration, cap);
+  if (const char* env = std::getenv("MAVTRACK_E2E_SECONDS")) seconds = std::atof(env);
+  sc.duration = std::min(sc.duration, seconds);
   return sc;
 }
 
@@ -109,7 +112,7 @@ TEST(OnePath, EvalGivesWhatSimulateThenTrackGive) {
   const std::vector<Case> cases = shipped_cases();
   ASSERT_GE(cases.size(), 15u);
   for (const Case& c : cases) {
-    const Scenario sc = load_case(c);
+    const Scenario sc = load_case(c, kSeconds);
     const EvalResult ref = evaluate(sc, TrackerConfig{});
     // `mavtrack simulate SCENARIO --out DIR`, then `mavtrack track DIR/recording.ply` with a
     // configuration that gives the MAV's size and the true start position as --init.
@@ -133,7 +136,7 @@ TEST(OnePath, EvalGivesWhatSimulateThenTrackGive) {
 
 TEST(OnePath, ChunkingChangesNothing) {
   for (const Case& c : shipped_cases()) {
-    const Scenario sc = load_case(c);
+    const Scenario sc = load_case(c, kChunkingSeconds);
     std::vector<Point> points;
     std::vector<std::size_t> messages;  // the simulator's own packets
     {
