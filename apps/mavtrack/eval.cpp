@@ -6,7 +6,6 @@
 
 #include "commands.hpp"
 #include "mavtrack/core/error.hpp"
-#include "mavtrack/io/scan_table.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/track_output.hpp"
 #include "options.hpp"
@@ -53,12 +52,7 @@ void add_eval(CLI::App& app) {
       if (!model) throw InputError(fmt::format("--sensor '{}': unknown sensor model", args->sensor));
       scenario.sensor.model = *model;
     }
-    if (!args->pattern.empty()) {
-      if (!std::filesystem::is_regular_file(args->pattern))
-        throw InputError(fmt::format("--pattern: file not found: {}", args->pattern));
-      scenario.sensor.pattern_table = load_scan_table(args->pattern);
-      scenario.sensor.pattern_file = args->pattern;
-    }
+    if (!args->pattern.empty()) use_scan_table(scenario, args->pattern);
     if (args->seed) scenario.seed = *args->seed;
     Progress progress("eval", scenario.duration);
     EvalOptions opt;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "mavtrack/core/error.hpp"
+#include "mavtrack/io/scan_table.hpp"
 #include "mavtrack/io/svg_plot.hpp"
 #include "mavtrack/io/track_output.hpp"
 #include "mavtrack/io/tracker_config_yaml.hpp"
@@ -35,6 +36,12 @@ TrackerConfig make_config_mode(TrackerConfig cfg, const std::string& mode) {
     }
   }
   throw InputError(fmt::format("--mode '{}': expected 'adaptive' or 'fixed:HZ' with 0 < HZ <= 1000", mode));
+}
+
+void use_scan_table(Scenario& scenario, const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(fmt::format("--pattern: file not found: {}", path));
+  scenario.sensor.pattern_table = load_scan_table(path);
+  scenario.sensor.pattern_file = path;
 }
 
 Eigen::Vector3d parse_vector3(const std::string& text, const std::string& option) {

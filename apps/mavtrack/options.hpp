@@ -17,6 +17,10 @@ TrackerConfig make_config(const std::string& config_file, const std::string& mod
 TrackerConfig make_config_mode(TrackerConfig base, const std::string& mode);
 /// Parses "X,Y,Z" (metres).
 Eigen::Vector3d parse_vector3(const std::string& text, const std::string& option);
+
+/// `--pattern FILE`: drives the scenario's sensor from that Livox scan table (docs/FORMATS.md);
+/// InputError naming the option or the file's line on bad input.
+void use_scan_table(Scenario& scenario, const std::string& path);
 /// Creates `dir` (and parents); throws InputError when that fails.
 void make_output_dir(const std::filesystem::path& dir);
 

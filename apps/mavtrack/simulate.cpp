@@ -3,7 +3,6 @@
 #include "commands.hpp"
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/io/ply_recording.hpp"
-#include "mavtrack/io/scan_table.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/tum.hpp"
 #include "mavtrack/sim/simulator.hpp"
@@ -34,12 +33,7 @@ void add_simulate(CLI::App& app) {
   cmd->add_option("--message-rate", args->message_rate, "Bag output: messages per second");
   cmd->callback([args] {
     Scenario scenario = load_scenario(args->scenario);
-    if (!args->pattern.empty()) {
-      if (!std::filesystem::is_regular_file(args->pattern))
-        throw InputError(fmt::format("--pattern: file not found: {}", args->pattern));
-      scenario.sensor.pattern_table = load_scan_table(args->pattern);
-      scenario.sensor.pattern_file = args->pattern;
-    }
+    if (!args->pattern.empty()) use_scan_table(scenario, args->pattern);
     if (std::filesystem::path(args->out).extension() == ".bag") {
 #ifdef MAVTRACK_HAVE_ROS
       BagWriterOptions opt;

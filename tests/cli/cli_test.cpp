@@ -249,4 +249,13 @@ TEST_F(Cli, PatternsExperimentTakesAScanTable) {
                         " --json " + (dir_ / "e2.json").string());
   EXPECT_EQ(eb.code, 2);
   EXPECT_NE(eb.output.find("bad.csv:3"), std::string::npos) << eb.output;
+  // simulate takes it the same way.
+  const Result sb = run("simulate " + (dir_ / "short.yaml").string() + " --pattern " + (dir_ / "bad.csv").string() +
+                        " --out " + (dir_ / "s").string());
+  EXPECT_EQ(sb.code, 2);
+  EXPECT_NE(sb.output.find("bad.csv:3"), std::string::npos) << sb.output;
+  const Result sm = run("simulate " + (dir_ / "short.yaml").string() + " --pattern " + (dir_ / "nope.csv").string() +
+                        " --out " + (dir_ / "s").string());
+  EXPECT_EQ(sm.code, 2);
+  EXPECT_NE(sm.output.find("--pattern: file not found"), std::string::npos) << sm.output;
 }
