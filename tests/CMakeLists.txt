@@ -10,6 +10,7 @@ foreach(component core sim io tracker eval cli e2e)
   endif()
   add_executable(${component}_test ${sources})
   target_link_libraries(${component}_test PRIVATE mavtrack_io GTest::gtest_main GTest::gmock)
+  target_include_directories(${component}_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${component}_test PRIVATE
     MAVTRACK_SHARED_DIR="${MAVTRACK_SHARED_DIR}"
     MAVTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -25,3 +26,8 @@ endforeach()
 # The report test decodes the PNG screenshots of headless Chromium.
 find_package(ZLIB REQUIRED)
 target_link_libraries(cli_test PRIVATE ZLIB::ZLIB)
+
+# Digests of every shipped scenario's evaluation (scripts/check-identical.sh).
+add_executable(scenario_digest tools/scenario_digest.cpp)
+target_include_directories(scenario_digest PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scenario_digest PRIVATE mavtrack_io GTest::gtest)

@@ -13,6 +13,7 @@
 #include "mavtrack/io/recording.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/sim/simulator.hpp"
+#include "support/output_digest.hpp"
 
 namespace mavtrack {
 namespace {
@@ -113,7 +114,7 @@ TEST(OnePath, EvalGivesWhatSimulateThenTrackGive) {
   ASSERT_GE(cases.size(), 15u);
   for (const Case& c : cases) {
     const Scenario sc = load_case(c, kSeconds);
-    const EvalResult ref = evaluate(sc, TrackerConfig{});
+    const EvalResult ref = test::recorded(evaluate(sc, TrackerConfig{}));
     // `mavtrack simulate SCENARIO --out DIR`, then `mavtrack track DIR/recording.ply` with a
     // configuration that gives the MAV's size and the true start position as --init.
     {
@@ -179,7 +180,7 @@ TEST(OnePath, RealTracksAreNotDemoted) {
     for (const std::uint64_t seed : {1, 2, 3}) {
       Scenario sc = load_scenario(e.path());
       sc.seed = seed;
-      const EvalResult r = evaluate(sc, TrackerConfig{}, closed_loop);
+      const EvalResult r = test::recorded(evaluate(sc, TrackerConfig{}, closed_loop));
       EXPECT_TRUE(r.demotions.empty()) << e.path().stem() << " seed " << seed << ": demoted at "
                                        << ns_to_s(r.demotions.front().t) << " s";
       ++runs;

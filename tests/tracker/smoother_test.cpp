@@ -7,6 +7,7 @@
 
 #include "mavtrack/eval/run.hpp"
 #include "mavtrack/sim/scene.hpp"
+#include "support/output_digest.hpp"
 
 namespace mavtrack {
 namespace {
@@ -118,7 +119,7 @@ TEST(Smoother, SmoothedTrackOfARosetteSweptDroneIsMoreAccurate) {
     sc.duration = sc.target.trajectory.end();
     TrackerConfig cfg;
     cfg.target_fill = 1.0;
-    const EvalResult r = evaluate(sc, cfg, {});
+    const EvalResult r = test::recorded(evaluate(sc, cfg, {}));
     std::printf("seed %d: online %.4f m, smoothed %.4f m ATE RMSE; persistence %.3f / %.3f\n", static_cast<int>(seed),
                 r.metrics.ate_rmse_m, r.smoothed_metrics.ate_rmse_m, r.metrics.persistence,
                 r.smoothed_metrics.persistence);

@@ -11,6 +11,7 @@
 #include "mavtrack/eval/run.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/sim/simulator.hpp"
+#include "support/output_digest.hpp"
 
 namespace mavtrack {
 namespace {
@@ -86,6 +87,7 @@ FlightRun fly(const Scenario& sc, const TrackerConfig& cfg, const std::vector<Po
   tracker.finish();
   drain();
   r.ground = tracker.ground_height(gt.position(0.0));
+  test::record_digest(r.estimates, r.decisions, r.validations);
   std::vector<TrackSample> track;
   for (const Estimate& e : r.estimates) track.push_back({e.t, e.p, e.v, e.status == TrackStatus::lost});
   r.metrics = score_track(track, gt, 0.0, sc.duration);
@@ -358,6 +360,11 @@ TEST(Tracker, RobotYawFromOdometry) {
         track.push_back({e.t, e.p, e.v, e.status == TrackStatus::lost});
     }
     const Metrics m = score_track(track, sc.target.trajectory, 0.0, sc.duration);
+    {
+      std::vector<Estimate> as_estimates;
+      for (const TrackSample& x : track) as_estimates.push_back({.t = x.t, .p = x.p, .v = x.v});
+      test::record_digest(as_estimates, {}, {});
+    }
     std::printf("turning robot, odometry %s: ATE RMSE %.4f m persistence %.4f\n", odometry ? "on " : "off",
                 m.ate_rmse_m, m.persistence);
     if (odometry) {
@@ -478,6 +485,8 @@ TEST(Tracker, TheSmoothedTrackBridgesALossTheFilterRecoveredFrom) {
   tracker.finish();
   for (const Estimate& e : tracker.take_estimates()) online.push_back(e);
   const std::vector<Estimate> smoothed = tracker.smoothed(online);
+  test::record_digest(online, {}, {});
+  test::record_digest(smoothed, {}, {});
   ASSERT_EQ(smoothed.size(), online.size());
   int lost_online = 0, lost_smoothed = 0;
   double worst_in_gap = 0;
@@ -549,7 +558,7 @@ TEST(Tracker, FlatCoverageKeepsALargeDroneOffTheStripTheRosetteCovers) {
 // is neither lost nor wanders.
 TEST(Tracker, SparseFarTargetIsUpdatedBySinglePoints) {
   const Scenario sc = dark_tello_for_avia(hover({12.5, 3.0, 0.0}, 4.0));
-  const EvalResult r = evaluate(sc, config_for_scenario(sc, avia_config()));
+  const EvalResult r = test::recorded(evaluate(sc, config_for_scenario(sc, avia_config())));
   int single = 0, fused = 0;
   for (const Estimate& e : r.estimates) {
     single += e.points == 1;
@@ -645,7 +654,7 @@ TEST(Tracker, LoneWallReturnsAreWeighedAgainstTheClutterAroundThem) {
   closed_loop.keep_in_fov = true;
   for (const std::uint64_t seed : {1, 2}) {
     sc.seed = seed;
-    const EvalResult r = evaluate(sc, config_for_scenario(sc, TrackerConfig{}), closed_loop);
+    const EvalResult r = test::recorded(evaluate(sc, config_for_scenario(sc, TrackerConfig{}), closed_loop));
     std::printf("wall_avia seed %d: ATE RMSE %.4f m  max %.3f m  persistence %.4f  false track %.2f s\n",
                 static_cast<int>(seed), r.metrics.ate_rmse_m, r.metrics.max_error_m, r.metrics.persistence,
                 r.metrics.false_track_s);
@@ -666,7 +675,7 @@ TEST(Tracker, ALostSearchFindsTheScenePartsItReachesAlreadyLearned) {
       load_scenario(std::filesystem::path(MAVTRACK_SOURCE_DIR) / "config/scenarios/adversity/crate_start.yaml");
   for (const std::uint64_t seed : {1, 2, 3}) {
     sc.seed = seed;
-    const EvalResult r = evaluate(sc, config_for_scenario(sc, TrackerConfig{}));
+    const EvalResult r = test::recorded(evaluate(sc, config_for_scenario(sc, TrackerConfig{})));
     std::printf(
         "crate_start seed %d: ATE RMSE %.4f m  max %.3f m  persistence %.4f (oracle %.4f)  false track %.2f s\n",
         static_cast<int>(seed), r.metrics.ate_rmse_m, r.metrics.max_error_m, r.metrics.persistence,
@@ -832,6 +841,7 @@ TEST(Tracker, AFalseStartEndsAndTheMavIsFound) {
     sink.estimate = [&](const Estimate& e) { est.push_back(e); };
     sink.demotion = [&](const Demotion& d) { demotions.push_back(d); };
     run_tracker(sim, tracker, sink, TrackStart{f.at});
+    test::record_digest(est, {}, {});
     const Trajectory& gt = sc.target.trajectory;
     // How long the track claimed a position more than 0.3 m off the MAV, and from when it is on
     // the MAV (tracking, within 0.3 m).
@@ -867,9 +877,9 @@ TEST(Tracker, AFalseStartEndsAndTheMavIsFound) {
 TEST(Tracker, AFalseTrackTheValidationRejectsIsDemoted) {
   Scenario sc = load_scenario(std::filesystem::path(MAVTRACK_SOURCE_DIR) / "config/scenarios/corridor_35m.yaml");
   TrackerConfig cfg = config_for_scenario(sc, TrackerConfig{});
-  const EvalResult on = evaluate(sc, cfg);
+  const EvalResult on = test::recorded(evaluate(sc, cfg));
   cfg.validator.demote_after = 0;
-  const EvalResult off = evaluate(sc, cfg);
+  const EvalResult off = test::recorded(evaluate(sc, cfg));
   std::printf("corridor_35m: false track %.2f s with demotion (%zu), %.2f s without\n", on.metrics.false_track_s,
               on.demotions.size(), off.metrics.false_track_s);
   ASSERT_FALSE(on.demotions.empty());
