@@ -29,7 +29,7 @@ int find_root(std::vector<int>& parent, int i) {
 }  // namespace
 
 Acquirer::Acquirer(const AcquisitionConfig& config, const Eigen::Vector3d& target_size, double max_speed,
-                   double max_accel, const SensorSpec& spec, std::optional<double> range_noise)
+                   double max_accel, const SensorNoise& noise)
     : config_(config),
       size_(target_size),
       half_diag_(0.5 * target_size.norm()),
@@ -38,10 +38,11 @@ Acquirer::Acquirer(const AcquisitionConfig& config, const Eigen::Vector3d& targe
       voxel_(std::max(0.05, half_diag_)),
       max_speed_(max_speed),
       max_accel_(max_accel),
-      range_noise_(range_noise.value_or(spec.range_noise)),
-      angular_noise_rad_(deg_to_rad(spec.angular_noise_deg)) {}
+      noise_(noise) {}
 
-double Acquirer::point_sigma(double distance) const { return std::hypot(range_noise_, distance * angular_noise_rad_); }
+double Acquirer::point_sigma(double distance) const {
+  return std::hypot(noise_.range_sigma, distance * noise_.angular_sigma);
+}
 
 void Acquirer::cluster(std::span<const WorldPoint> points, const Eigen::Vector3d& sensor_origin) {
   clusters_.clear();

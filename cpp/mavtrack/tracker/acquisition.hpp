@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "mavtrack/core/point.hpp"
-#include "mavtrack/core/sensor_spec.hpp"
 #include "mavtrack/tracker/density_model.hpp"
+#include "mavtrack/tracker/sensor_noise.hpp"
 #include "mavtrack/tracker/trajectory_validator.hpp"
 
 namespace mavtrack {
@@ -48,7 +48,7 @@ class Acquirer {
  public:
   /// max_speed and max_accel (m/s, m/s^2) bound how far a candidate can move between windows.
   Acquirer(const AcquisitionConfig& config, const Eigen::Vector3d& target_size, double max_speed, double max_accel,
-           const SensorSpec& spec, std::optional<double> range_noise);
+           const SensorNoise& noise);
 
   /// One window's foreground points (world, time-ordered) ending at t_end; returns the MAV once a
   /// candidate is confirmed.
@@ -88,7 +88,7 @@ class Acquirer {
   AcquisitionConfig config_;
   Eigen::Vector3d size_;
   double half_diag_, voxel_, max_speed_, max_accel_;
-  double range_noise_, angular_noise_rad_;
+  SensorNoise noise_;
   std::vector<Candidate> candidates_;
   std::vector<Cluster> clusters_;
   // Scratch for the voxel clustering.

@@ -43,4 +43,16 @@ IntegrationDecision IntegrationPolicy::mf(double distance, double speed) const {
   return choose(StreamId::mf, config_->mf, config_->mf.max_integration_s, distance, speed);
 }
 
+IntegrationDecision IntegrationPolicy::fixed(StreamId id, double integration_s, int min_points, double distance,
+                                             double speed) const {
+  IntegrationDecision d;
+  d.stream = id;
+  d.integration_s = integration_s;
+  d.distance = distance;
+  d.speed = speed;
+  d.expected_points = density_->expected_points(distance, d.integration_s, speed);
+  d.density_reached = d.expected_points >= min_points * config_->density_safety;
+  return d;
+}
+
 }  // namespace mavtrack

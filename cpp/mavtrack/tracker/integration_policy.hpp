@@ -4,19 +4,9 @@
 #include "mavtrack/core/point.hpp"
 #include "mavtrack/tracker/density_model.hpp"
 #include "mavtrack/tracker/tracker_config.hpp"
+#include "mavtrack/tracker/types.hpp"
 
 namespace mavtrack {
-
-/// One choice of an integration time, as reported by Tracker::take_decisions().
-struct IntegrationDecision {
-  TimeNs t = 0;  ///< start of the frame the choice applies to
-  StreamId stream = StreamId::hf;
-  double integration_s = 0;
-  double expected_points = 0;  ///< density model's count for that integration time
-  double distance = 0, speed = 0;
-  bool density_reached = false;  ///< expected count >= min_points x safety within the limits
-  bool blur_limited = false;     ///< the HF blur bound capped the integration time
-};
 
 class IntegrationPolicy {
  public:
@@ -28,6 +18,9 @@ class IntegrationPolicy {
   IntegrationDecision hf(double distance, double speed) const;
   /// MF: the shortest I in [mf.min, mf.max] reaching mf.min_points x safety, else mf.max.
   IntegrationDecision mf(double distance, double speed) const;
+  /// Fixed rate (the paper's baseline): the stream's own integration time, with the count the
+  /// density model expects for it.
+  IntegrationDecision fixed(StreamId id, double integration_s, int min_points, double distance, double speed) const;
 
  private:
   IntegrationDecision choose(StreamId id, const StreamLimits& lim, double max_s, double distance, double speed) const;

@@ -40,6 +40,15 @@ void KalmanFilter::initialize(TimeNs t, const Eigen::Vector3d& p, const Eigen::V
 
 KalmanState KalmanFilter::predict(TimeNs t) const { return propagate(state_, t, q_); }
 
+Innovation KalmanFilter::innovation(const Measurement& m) const {
+  const KalmanState at = predict(m.t);
+  Innovation in;
+  in.y = m.z - at.p();
+  in.S = at.P.topLeftCorner<3, 3>() + m.R;
+  in.nis = in.y.dot(in.S.ldlt().solve(in.y));
+  return in;
+}
+
 KalmanState KalmanFilter::propagate(KalmanState s, TimeNs t, double q) {
   if (t == s.t) return s;
   Matrix6d F, Q;

@@ -40,6 +40,13 @@ struct KalmanState {
   Eigen::Vector3d v() const { return x.tail<3>(); }
 };
 
+/// A position measurement against the filter's prediction at its time.
+struct Innovation {
+  Eigen::Vector3d y = Eigen::Vector3d::Zero();      ///< measured minus predicted position
+  Eigen::Matrix3d S = Eigen::Matrix3d::Identity();  ///< its covariance: prediction plus R
+  double nis = 0;                                   ///< normalised squared innovation y' S^-1 y
+};
+
 /// One input of the filter as it was finally fused: a (re)start at `start_state`, or a
 /// measurement.
 struct FilterEvent {
@@ -66,6 +73,9 @@ class KalmanFilter {
   const KalmanState& state() const { return state_; }
   /// The state predicted to time t (t may lie before state().t: extrapolated backwards).
   KalmanState predict(TimeNs t) const;
+  /// The innovation of `m` (a position, its Gaussian R) against predict(m.t): the gate test a
+  /// measurement passes before update().
+  Innovation innovation(const Measurement& m) const;
   /// Normalised innovation squared of the latest in-order position update.
   double last_nis() const { return last_nis_; }
 

@@ -12,12 +12,11 @@
 #include "mavtrack/tracker/background_model.hpp"
 #include "mavtrack/tracker/fov_controller.hpp"
 #include "mavtrack/tracker/trajectory_validator.hpp"
+#include "mavtrack/tracker/types.hpp"
 
 namespace mavtrack {
 
 enum class TrackerMode { adaptive, fixed };
-enum class TrackStatus { tracking, coasting, lost };
-enum class StreamId { hf, mf, lf };
 
 /// Integration-time range and the point count one frame of a stream must reach.
 struct StreamLimits {

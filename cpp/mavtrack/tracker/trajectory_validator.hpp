@@ -10,30 +10,9 @@
 
 #include "mavtrack/core/point.hpp"
 #include "mavtrack/tracker/density_model.hpp"
+#include "mavtrack/tracker/types.hpp"
 
 namespace mavtrack {
-
-/// One estimated state of the track (world frame).
-struct StateSample {
-  TimeNs t = 0;
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();
-};
-
-/// A world-frame point of the low-frequency window.
-struct WorldPoint {
-  Eigen::Vector3f p;
-  TimeNs t;
-  /// At a learned static surface (BackgroundModel): never part of the MAV, but still evidence
-  /// that a cluster continues beyond the MAV's size.
-  bool background = false;
-  /// In front of a learned static surface by less than the pulse length: possibly a mixed return
-  /// of a beam partly on the MAV and partly on that surface, with a depth anywhere in between.
-  bool mixed = false;
-  /// Above the ground cut by less than its margin again: a return of the ground's noise tail as
-  /// likely as of a MAV (docs/TRACKER.md, ground removal).
-  bool ground_noise = false;
-};
 
 struct ValidatorConfig {
   /// m; about the Tello's size, so the few returns per voxel a far MAV leaves still meet the
