@@ -106,10 +106,10 @@ TrackerConfig tracker_config(const Workload& w, std::optional<double> lf_window)
   TrackerConfig cfg = config_for_scenario(w.scenario, TrackerConfig{});
   // The ground given: the latencies are those of the steady state (without it the first
   // ground_survey_s of points are held for the ground survey, docs/TRACKER.md).
-  cfg.ground_z = w.scenario.scene.ground_z;
+  cfg.sensor.ground_z = w.scenario.scene.ground_z;
   if (lf_window) {
-    cfg.lf_window_s = *lf_window;
-    cfg.lf_period_s = std::min(cfg.lf_period_s, *lf_window);
+    cfg.streams.lf_window_s = *lf_window;
+    cfg.streams.lf_period_s = std::min(cfg.streams.lf_period_s, *lf_window);
   }
   return cfg;
 }
@@ -142,7 +142,7 @@ MAVTRACK_MEASURED OursRun run_ours(const Workload& w, std::span<const Point> poi
     }
     for (const ValidationResult& v : tracker.take_validations()) {
       // Validations run every lf_period_s from the start; v.t_end is the window's last state.
-      const TimeNs period = s_to_ns(cfg.lf_period_s);
+      const TimeNs period = s_to_ns(cfg.streams.lf_period_s);
       const TimeNs event = (v.t_end + period - 1) / period * period;
       record(out.lf, cpu, wall, packet_end - event);
       ++out.validations;
@@ -220,7 +220,7 @@ void cmd_run(const RunOptions& o) {
   BaselineConfig bc;
   bc.sensor_pose = w.scenario.sensor.pose;
   bc.ground_z = w.scenario.scene.ground_z.value_or(0.0);
-  bc.target_size = cfg.target_size;
+  bc.target_size = cfg.target.size;
   bc.min_range = sensor_spec(w.scenario.sensor.model).min_range;
   std::optional<BaselineRun> pcl, one;
   std::optional<Agreement> agree;

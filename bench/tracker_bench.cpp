@@ -46,9 +46,9 @@ void BM_Track(benchmark::State& state, SensorModel model) {
   const Recording& rec = recording(model);
   for (auto _ : state) {
     TrackerConfig cfg;
-    cfg.sensor = model;
-    cfg.sensor_pose = rec.scenario.sensor.pose;
-    cfg.ground_z = 0.0;
+    cfg.sensor.model = model;
+    cfg.sensor.pose = rec.scenario.sensor.pose;
+    cfg.sensor.ground_z = 0.0;
     Tracker tracker(cfg);
     tracker.initialize(0, rec.scenario.target.trajectory.position(0));
     for (const PointChunk& c : rec.chunks) tracker.process(c.points);

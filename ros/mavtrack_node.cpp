@@ -234,7 +234,7 @@ int main(int argc, char** argv) {
       [&](const std::array<double, 3>& p) {
         worker.set_init({p[0], p[1], p[2]});
       });
-  node.info(fmt::format("mavtrack_node: {} on {}, {}", to_string(cfg.sensor), params.input_topic,
+  node.info(fmt::format("mavtrack_node: {} on {}, {}", to_string(cfg.sensor.model), params.input_topic,
                         params.auto_init      ? std::string("searching for the MAV (~init auto)")
                         : params.init.empty() ? "waiting for an initial pose on " + params.init_topic
                                               : std::string("initial position from ~init")));

@@ -45,7 +45,7 @@ void add_eval(CLI::App& app) {
   cmd->callback([args] {
     TrackerConfig cfg = make_config(args->config, args->mode);
     if (args->ground_z && !std::isfinite(*args->ground_z)) throw InputError("--ground-z: must be a finite number");
-    if (args->ground_z) cfg.ground_z = args->ground_z;
+    if (args->ground_z) cfg.sensor.ground_z = args->ground_z;
     Scenario scenario = load_scenario(args->scenario);
     if (!args->sensor.empty()) {
       const auto model = parse_sensor_model(args->sensor);

@@ -542,10 +542,10 @@ Section validation(const Context& ctx) {
     opt.speeds = {1.5};
     opt.seeds = 1;
   }
-  opt.window_s = ctx.config.lf_window_s;
-  opt.target_size = ctx.config.target_size;
-  opt.target_reflectivity = ctx.config.target_reflectivity;
-  opt.target_fill = ctx.config.target_fill;
+  opt.window_s = ctx.config.streams.lf_window_s;
+  opt.target_size = ctx.config.target.size;
+  opt.target_reflectivity = ctx.config.target.reflectivity;
+  opt.target_fill = ctx.config.target.fill;
   const ValidatorConfig& vc = ctx.config.validator;
   const std::vector<ValidationCase> cases = validation_cases(opt);
   std::vector<ValidationSample> samples(cases.size());

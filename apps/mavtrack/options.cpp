@@ -16,26 +16,19 @@
 namespace mavtrack::cli {
 
 TrackerConfig make_config(const std::string& config_file, const std::string& mode) {
-  return make_config_mode(config_file.empty() ? TrackerConfig{} : load_tracker_config(config_file), mode);
+  TrackerConfig cfg = make_config_mode(config_file.empty() ? TrackerConfig{} : load_tracker_config(config_file), mode);
+  if (const auto bad = validate(cfg); !bad.empty()) throw InputError("tracker configuration: " + describe(bad));
+  return cfg;
 }
 
 TrackerConfig make_config_mode(TrackerConfig cfg, const std::string& mode) {
-  if (mode.empty() || mode == "adaptive") {
-    if (!mode.empty()) cfg.mode = TrackerMode::adaptive;
-    return cfg;
-  }
-  const std::string prefix = "fixed:";
-  if (mode.rfind(prefix, 0) == 0) {
-    const std::string hz = mode.substr(prefix.size());
-    double value = 0;
-    const auto [ptr, ec] = std::from_chars(hz.data(), hz.data() + hz.size(), value);
-    if (ec == std::errc() && ptr == hz.data() + hz.size() && value > 0 && value <= 1000) {
-      cfg.mode = TrackerMode::fixed;
-      cfg.fixed_hz = value;
-      return cfg;
-    }
-  }
-  throw InputError(fmt::format("--mode '{}': expected 'adaptive' or 'fixed:HZ' with 0 < HZ <= 1000", mode));
+  if (mode.empty()) return cfg;
+  const auto parsed = parse_mode(mode);
+  if (!parsed)
+    throw InputError(fmt::format("--mode '{}': expected 'adaptive' or 'fixed:HZ' with 0 < HZ <= 1000", mode));
+  cfg.mode = parsed->first;
+  if (cfg.mode == TrackerMode::fixed) cfg.fixed_hz = parsed->second;
+  return cfg;
 }
 
 void use_scan_table(Scenario& scenario, const std::string& path) {

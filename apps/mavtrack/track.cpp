@@ -82,12 +82,12 @@ void add_track(CLI::App& app) {
   cmd->callback([args] {
     TrackerConfig user = make_config(args->config, args->mode);
     if (args->ground_z && !std::isfinite(*args->ground_z)) throw InputError("--ground-z: must be a finite number");
-    if (args->ground_z) user.ground_z = args->ground_z;
+    if (args->ground_z) user.sensor.ground_z = args->ground_z;
     const bool auto_init = args->init == "auto";
     TrackStart start;
     if (!auto_init) start.position = parse_vector3(args->init, "--init");
     RecordingOptions ropt;
-    ropt.sensor = user.sensor;  // gives frames without per-point times the configured model's timing
+    ropt.sensor = user.sensor.model;  // gives frames without per-point times the configured model's timing
 #ifdef MAVTRACK_HAVE_ROS
     Recording recording =
         is_ros_bag(args->input) ? open_bag_recording(args->input, args->topic) : open_recording(args->input, ropt);
@@ -164,7 +164,7 @@ void add_track(CLI::App& app) {
     }
     nlohmann::json summary = {{"input", args->input},
                               {"mode", args->mode},
-                              {"sensor", std::string(to_string(cfg.sensor))},
+                              {"sensor", std::string(to_string(cfg.sensor.model))},
                               {"points_processed", stats.points_processed},
                               {"processing_s", stats.processing_s},
                               {"total_s", stats.total_s},

@@ -126,7 +126,7 @@ TEST(OnePath, EvalGivesWhatSimulateThenTrackGive) {
     }
     Recording rec = open_recording(dir / "recording.ply");
     TrackerConfig user;
-    user.target_size = sc.target.shape.extents();
+    user.target.size = sc.target.shape.extents();
     const TrackerConfig cfg = config_for_recording(user, rec.info.sensor, rec.info.sensor_pose);
     const std::vector<Estimate> tracked = track(*rec.source, cfg, start_for_scenario(sc, false));
     ASSERT_GT(ref.estimates.size(), 20u) << label(c);

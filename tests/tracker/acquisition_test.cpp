@@ -49,8 +49,8 @@ struct SearchRun {
 
 SearchRun search(const Scenario& sc, const TrackerConfig& cfg = {}) {
   TrackerConfig c = cfg;
-  c.target_size = sc.target.shape.extents();
-  c.ground_z = sc.scene.ground_z;
+  c.target.size = sc.target.shape.extents();
+  c.sensor.ground_z = sc.scene.ground_z;
   Tracker tracker(c);
   tracker.start_search(0);
   Simulator sim(sc);
@@ -119,7 +119,7 @@ TEST(Acquisition, TakeOffFromTheGroundIsFoundOnceItMoves) {
 TEST(Acquisition, StartSearchRestartsAndInitializeStillWorks) {
   Scenario sc = base_scenario(make_line({6, 1.5, 0}, {6, -1.5, 0.3}, 0.8, 0.0), 3.0, 7);
   TrackerConfig c;
-  c.target_size = sc.target.shape.extents();
+  c.target.size = sc.target.shape.extents();
   Tracker tracker(c);
   tracker.start_search(0);
   EXPECT_TRUE(tracker.initialized());

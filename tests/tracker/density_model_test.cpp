@@ -85,7 +85,7 @@ TEST(DensityModel, CalibrationIsSlowRobustAndBounded) {
 TEST(DensityModel, MatchesSimulatedCountsWithinFactor) {
   const SensorSpec& spec = sensor_spec(SensorModel::horizon);
   const TrackerConfig cfg;
-  DensityModel m(spec, cfg.target_size, 0.5, cfg.target_fill);
+  DensityModel m(spec, cfg.target.size, 0.5, cfg.target.fill);
   const std::vector<std::pair<double, double>> directions{{0, 0}, {12, 5}, {-25, -4}, {33, 8}, {-8, -9}, {20, -2}};
   const double duration = 0.5;
   for (double d : {3.0, 6.0, 10.0}) {

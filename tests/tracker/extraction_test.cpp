@@ -1,4 +1,5 @@
 #include "mavtrack/tracker/extraction.hpp"
+#include "mavtrack/tracker/tracker_config.hpp"
 
 #include <gtest/gtest.h>
 
@@ -24,8 +25,8 @@ void add_mav(std::vector<WorldPoint>& out, const Eigen::Vector3d& c, int n, Time
 
 TEST(Extraction, GateRejectsClutterOutsideAndPicksTheClusterNearestThePrediction) {
   TrackerConfig cfg;
-  cfg.surface_bias_correction = false;
-  Extractor ex(cfg);
+  cfg.extraction.surface_bias_correction = false;
+  Extractor ex(cfg.extraction, cfg.target.size, cfg.acquisition.max_count_ratio);
   std::vector<WorldPoint> pts;
   const Eigen::Vector3d mav(5, 0, 1);
   add_mav(pts, mav, 12, 0, 50'000'000);
@@ -59,7 +60,7 @@ void add_wall(std::vector<WorldPoint>& out, double x0, double y, double z, doubl
 
 TEST(Extraction, AClusterContinuingBeyondTheMavIsNeverTheMav) {
   TrackerConfig cfg;
-  Extractor ex(cfg);
+  Extractor ex(cfg.extraction, cfg.target.size, cfg.acquisition.max_count_ratio);
   ExtractionInput in;
   in.t_ref = 25'000'000;
   in.gate_radius = 0.6;
@@ -88,7 +89,7 @@ TEST(Extraction, AClusterContinuingBeyondTheMavIsNeverTheMav) {
 
 TEST(Extraction, VisibleSurfaceCorrectionRemovesTheNearSideBias) {
   TrackerConfig cfg;
-  Extractor ex(cfg);
+  Extractor ex(cfg.extraction, cfg.target.size, cfg.acquisition.max_count_ratio);
   std::vector<WorldPoint> pts;
   const Eigen::Vector3d mav(5, 0, 0);
   add_mav(pts, mav, 40, 0, 50'000'000);
@@ -102,8 +103,8 @@ TEST(Extraction, VisibleSurfaceCorrectionRemovesTheNearSideBias) {
   EXPECT_GT(r.surface_offset, 0.03);
   EXPECT_LT(r.surface_offset, 0.049);
   EXPECT_LT(std::abs(r.centroid.x() - mav.x()), 0.015);
-  cfg.surface_bias_correction = false;
-  Extractor raw(cfg);
+  cfg.extraction.surface_bias_correction = false;
+  Extractor raw(cfg.extraction, cfg.target.size, cfg.acquisition.max_count_ratio);
   EXPECT_GT(std::abs(raw.extract(pts, in).centroid.x() - mav.x()), 0.04);
 }
 
@@ -119,7 +120,7 @@ TEST(Extraction, VisibleSurfaceOffsetGeometry) {
 
 TEST(Extraction, MotionCompensationStampsAtTheMeanTime) {
   TrackerConfig cfg;
-  cfg.surface_bias_correction = false;
+  cfg.extraction.surface_bias_correction = false;
   const Eigen::Vector3d v(0, 3.0, 0);  // 3 m/s across the line of sight: 15 cm within 50 ms
   std::vector<WorldPoint> pts;
   const Eigen::Vector3d mav0(5, 0, 0);
@@ -130,8 +131,8 @@ TEST(Extraction, MotionCompensationStampsAtTheMeanTime) {
   in.t_ref = 25'000'000;
   in.gate_radius = 0.3;
   for (bool comp : {true, false}) {
-    cfg.motion_compensation = comp;
-    Extractor ex(cfg);
+    cfg.extraction.motion_compensation = comp;
+    Extractor ex(cfg.extraction, cfg.target.size, cfg.acquisition.max_count_ratio);
     const Extraction& r = ex.extract(pts, in);
     ASSERT_TRUE(r.found) << comp;
     EXPECT_EQ(r.points, 30) << comp;
@@ -151,9 +152,9 @@ TEST(Extraction, MotionCompensationStampsAtTheMeanTime) {
 // range, not one with many times more: a compact part of a larger object (a person's legs).
 TEST(Extraction, ReacquisitionPassesOverAClusterWithFarMoreReturnsThanTheMav) {
   TrackerConfig cfg;
-  Extractor ex(cfg);
+  Extractor ex(cfg.extraction, cfg.target.size, cfg.acquisition.max_count_ratio);
   const SensorSpec& spec = sensor_spec(SensorModel::horizon);
-  const DensityModel density(spec, cfg.target_size);
+  const DensityModel density(spec, cfg.target.size);
   const Eigen::Vector3d mav(5, 0, 1);
   ReacquireInput in;
   in.center = mav + Eigen::Vector3d(0, 0.2, 0);
@@ -183,7 +184,7 @@ TEST(Extraction, ReacquisitionPassesOverAClusterWithFarMoreReturnsThanTheMav) {
 // is taken instead.
 TEST(Extraction, AClusterWithFarMoreReturnsThanTheMavGivesIsPassedOver) {
   TrackerConfig cfg;
-  Extractor ex(cfg);
+  Extractor ex(cfg.extraction, cfg.target.size, cfg.acquisition.max_count_ratio);
   std::vector<WorldPoint> pts;
   const Eigen::Vector3d mav(5, 0, 1), part = mav + Eigen::Vector3d(0, 0.45, 0);
   add_mav(pts, mav, 12, 0, 50'000'000);
@@ -209,7 +210,7 @@ TEST(Extraction, AClusterWithFarMoreReturnsThanTheMavGivesIsPassedOver) {
 TEST(Extraction, ReacquisitionPassesOverAClusterTallerThanTheMavSeenFromTheSensor) {
   TrackerConfig cfg;
   const SensorSpec& spec = sensor_spec(SensorModel::horizon);
-  Extractor ex(cfg);
+  Extractor ex(cfg.extraction, cfg.target.size, cfg.acquisition.max_count_ratio);
   const Eigen::Vector3d mav(5, 0, 1);
   ReacquireInput in;
   in.center = mav + Eigen::Vector3d(0, 0.2, 0);
@@ -224,7 +225,7 @@ TEST(Extraction, ReacquisitionPassesOverAClusterTallerThanTheMavSeenFromTheSenso
   EXPECT_TRUE(ex.reacquire(strip, in).found);  // without the test: as compact as the MAV
   in.footprint_rad = deg_to_rad(std::max(spec.beam_div_h_deg, spec.beam_div_v_deg));
   in.noise_rad = 6.0 * deg_to_rad(spec.angular_noise_deg);
-  in.max_speed = cfg.max_speed;
+  in.max_speed = cfg.track.max_speed;
   in.slice_s = 0.01;
   const Extraction& r = ex.reacquire(strip, in);
   EXPECT_FALSE(r.found);

@@ -118,7 +118,7 @@ TEST(Smoother, SmoothedTrackOfARosetteSweptDroneIsMoreAccurate) {
     sc.target.trajectory = make_circle({6, 0, 0.5}, 1.0, 1.0, 1.0);
     sc.duration = sc.target.trajectory.end();
     TrackerConfig cfg;
-    cfg.target_fill = 1.0;
+    cfg.target.fill = 1.0;
     const EvalResult r = test::recorded(evaluate(sc, cfg, {}));
     std::printf("seed %d: online %.4f m, smoothed %.4f m ATE RMSE; persistence %.3f / %.3f\n", static_cast<int>(seed),
                 r.metrics.ate_rmse_m, r.smoothed_metrics.ate_rmse_m, r.metrics.persistence,

@@ -38,7 +38,7 @@ Scenario dark_tello_for_avia(Trajectory trajectory) {
 
 TrackerConfig avia_config() {
   TrackerConfig cfg;
-  cfg.sensor = SensorModel::avia;
+  cfg.sensor.model = SensorModel::avia;
   return cfg;
 }
 
@@ -171,7 +171,7 @@ TEST(Tracker, FixedOneHertzIsWorseThanAdaptiveOnAFastCircle) {
   fixed.fixed_hz = 1.0;
   // One frame per second lets the prediction's sigma grow far beyond the adaptive default loss
   // bound; the baseline is scored on its positions, not declared lost by that rule.
-  fixed.lost_pos_sigma = 10.0;
+  fixed.track.lost_pos_sigma = 10.0;
   const FlightRun baseline = fly(sc, fixed, chunks);
   report("fast circle adaptive", adaptive);
   report("fast circle fixed:1", baseline);
@@ -185,7 +185,7 @@ TEST(Tracker, VisibleSurfaceAndMotionCompensationSwitches) {
   const Scenario hover_sc = make_scenario(hover({3, 0.2, 0.1}, 2.0));
   const auto hover_chunks = record(hover_sc);
   TrackerConfig no_bias;
-  no_bias.surface_bias_correction = false;
+  no_bias.extraction.surface_bias_correction = false;
   const FlightRun with_bias = fly(hover_sc, TrackerConfig{}, hover_chunks);
   const FlightRun without_bias = fly(hover_sc, no_bias, hover_chunks);
   report("hover 3 m bias on", with_bias);
@@ -196,7 +196,7 @@ TEST(Tracker, VisibleSurfaceAndMotionCompensationSwitches) {
   const Scenario fast = make_scenario(make_circle({5, 0, 0}, 1.5, 3.0, 1.0));
   const auto fast_chunks = record(fast);
   TrackerConfig no_comp;
-  no_comp.motion_compensation = false;
+  no_comp.extraction.motion_compensation = false;
   const FlightRun comp = fly(fast, TrackerConfig{}, fast_chunks);
   const FlightRun raw = fly(fast, no_comp, fast_chunks);
   report("fast circle comp on", comp);
@@ -272,7 +272,7 @@ TEST(Tracker, OnlyASlowArrivalOnTheGroundIsHeld) {
   const double z = -1.0 + 0.5 * 0.041;
   for (const double speed : {0.0, 1.5}) {
     TrackerConfig cfg;
-    cfg.ground_z = -1.0;
+    cfg.sensor.ground_z = -1.0;
     Simulator sim(sc);
     Tracker tracker(cfg);
     tracker.initialize(0, {5, -2, z}, {0, -speed, 0});
@@ -303,9 +303,9 @@ TEST(Tracker, UnseenMavIsNotCapturedByGroundNoise) {
     sc.scene.ground_z = -0.4;
     sc.target.shape = make_box_shape({0.5, 0.5, 0.3}, 0.0);
     TrackerConfig cfg;
-    cfg.sensor = SensorModel::mid40;
-    cfg.sensor_pose = sc.sensor.pose;
-    cfg.target_size = {0.5, 0.5, 0.3};
+    cfg.sensor.model = SensorModel::mid40;
+    cfg.sensor.pose = sc.sensor.pose;
+    cfg.target.size = {0.5, 0.5, 0.3};
     const FlightRun r = fly(sc, cfg);
     double worst = 0, last_claim = 0;
     for (const Estimate& e : r.estimates)
@@ -514,8 +514,8 @@ TEST(Tracker, LargeBoxTargetWithTheAviaRosette) {
   sc.sensor.model = SensorModel::avia;
   sc.target.shape = make_box_shape({0.5, 0.5, 0.3}, 0.3);
   TrackerConfig cfg = avia_config();
-  cfg.target_size = sc.target.shape.extents();
-  cfg.target_fill = 1.0;
+  cfg.target.size = sc.target.shape.extents();
+  cfg.target.fill = 1.0;
   const FlightRun r = fly(sc, cfg);
   report("large box @6 m avia", r);
   EXPECT_LE(r.metrics.ate_rmse_m, 0.05);
@@ -534,10 +534,10 @@ TEST(Tracker, FlatCoverageKeepsALargeDroneOffTheStripTheRosetteCovers) {
     sc.sensor.model = SensorModel::avia;
     sc.target.shape = make_box_shape({0.5, 0.5, 0.3}, 0.3);
     TrackerConfig on = avia_config();
-    on.target_size = sc.target.shape.extents();
-    on.target_fill = 1.0;
+    on.target.size = sc.target.shape.extents();
+    on.target.fill = 1.0;
     TrackerConfig off = on;
-    off.flat_coverage = false;
+    off.fusion.flat_coverage = false;
     const auto chunks = record(sc);
     const FlightRun a = fly(sc, on, chunks), b = fly(sc, off, chunks);
     std::printf(
@@ -787,14 +787,14 @@ TEST(Tracker, TheGroundFromTheSceneHoldsAMavRestingOnIt) {
       sc.sensor.model = model;
       sc.scene.ground_z = g;
       TrackerConfig cfg;
-      cfg.sensor = model;
+      cfg.sensor.model = model;
       const FlightRun r = fly(sc, cfg);
       const std::string name = fmt::format("{} resting at {} m", to_string(model), d);
       report(name.c_str(), r);
       ASSERT_TRUE(r.ground.has_value()) << name;
       EXPECT_NEAR(*r.ground, g, 0.03) << name;
       // As good as with the ground given.
-      cfg.ground_z = g;
+      cfg.sensor.ground_z = g;
       const FlightRun given = fly(sc, cfg);
       report("  ground given", given);
       EXPECT_NEAR(r.metrics.ate_rmse_m, given.metrics.ate_rmse_m, 0.01) << name;

@@ -31,6 +31,7 @@ struct SensorPose {
     T.translation() = position;
     return T;
   }
+  friend bool operator==(const SensorPose&, const SensorPose&) = default;
 };
 
 /// Wraps an angle to (-pi, pi].

@@ -14,7 +14,7 @@ std::vector<DensitySample> measure_density(SensorModel model, const DensityStudy
   const Eigen::Vector3d half = 0.5 * tello.extents() + Eigen::Vector3d::Constant(3 * spec.range_noise);
   // The tracker's model with its Tello defaults (TrackerConfig: fill factor of the outline).
   const TrackerConfig defaults;
-  const DensityModel density(spec, tello.extents(), opt.reflectivity, defaults.target_fill);
+  const DensityModel density(spec, tello.extents(), opt.reflectivity, defaults.target.fill);
   // Azimuths across the field of view; elevation 0 (10 deg for the Mid-360, whose FoV starts at -7).
   const double span = spec.spinning ? 60.0 : 0.25 * spec.fov_h_deg;
   const double el = spec.spinning ? deg_to_rad(10.0) : 0.0;

@@ -66,15 +66,15 @@ RunStats run_tracker(PointSource& source, Tracker& tracker, const TrackSink& sin
 
 TrackerConfig config_for_recording(TrackerConfig user, std::optional<SensorModel> sensor,
                                    std::optional<SensorPose> pose) {
-  if (sensor) user.sensor = *sensor;
-  if (pose) user.sensor_pose = *pose;
+  if (sensor) user.sensor.model = *sensor;
+  if (pose) user.sensor.pose = *pose;
   return user;
 }
 
 TrackerConfig config_for_scenario(const Scenario& scenario, TrackerConfig base) {
   // The MAV is known (the paper's assumption): the user's configuration gives its size. The
   // recording (recording.ply, a bag) carries the sensor model and its mounting.
-  base.target_size = scenario.target.shape.extents();
+  base.target.size = scenario.target.shape.extents();
   return config_for_recording(std::move(base), scenario.sensor.model, scenario.sensor.pose);
 }
 

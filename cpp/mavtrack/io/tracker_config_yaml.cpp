@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <string_view>
 #include <utility>
@@ -18,7 +19,7 @@
 namespace mavtrack {
 namespace {
 
-/// The shared validating reader plus the two accessors only the tracker configuration needs.
+/// The shared reader, remembering the line of every key for the errors validate() finds.
 class Reader : public YamlReader {
  public:
   using YamlReader::map;
@@ -27,27 +28,35 @@ class Reader : public YamlReader {
 
   /// Calls `handle(key, value, path)` for each entry of mapping `n`, rejecting keys not in `allowed`.
   void map(const YAML::Node& n, const std::string& path, Keys allowed, const Handler& handle) const {
-    for_each(n, path, allowed, handle);
+    for_each(n, path, allowed, [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+      lines_[p] = v.Mark().line;
+      handle(k, v, p);
+    });
   }
-  /// A number in (0, 1].
-  double fraction(const YAML::Node& n, const std::string& path) const {
-    const double v = number(n, path);
-    if (!(v > 0 && v <= 1)) fail(n, path, fmt::format("must lie in (0, 1], got {}", v));
-    return v;
+  /// Throws every violation in one error, each with the line of its key where the file has it.
+  void check(const TrackerConfig& c) const {
+    std::string message;
+    for (const ConfigViolation& v : validate(c)) {
+      const auto line = lines_.find(v.key);
+      if (!message.empty()) message += "\n";
+      message += line != lines_.end() && line->second >= 0
+                     ? fmt::format("{}:{}: {}: {}", source(), line->second + 1, v.key, v.problem)
+                     : fmt::format("{}: {}: {}", source(), v.key, v.problem);
+    }
+    if (!message.empty()) throw InputError(message);
   }
+
+ private:
+  mutable std::map<std::string, int> lines_;
 };
 
 void read_stream(const Reader& r, const YAML::Node& n, const std::string& path, StreamLimits& s) {
   r.map(n, path, {"min_integration_s", "max_integration_s", "min_points"},
         [&](const std::string& k, const YAML::Node& v, const std::string& p) {
-          if (k == "min_integration_s") s.min_integration_s = r.positive(v, p);
-          if (k == "max_integration_s") s.max_integration_s = r.positive(v, p);
+          if (k == "min_integration_s") s.min_integration_s = r.number(v, p);
+          if (k == "max_integration_s") s.max_integration_s = r.number(v, p);
           if (k == "min_points") s.min_points = r.count(v, p);
         });
-  if (s.min_integration_s > s.max_integration_s)
-    r.fail(
-        n, path,
-        fmt::format("min_integration_s ({}) exceeds max_integration_s ({})", s.min_integration_s, s.max_integration_s));
 }
 
 }  // namespace
@@ -66,13 +75,10 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
             r.map(n, path, {"size", "reflectivity", "fill"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
                     if (k == "size") {
-                      c.target_size = r.vec3(v, p);
-                      if ((c.target_size.array() <= 0).any()) r.fail(v, p, "all sizes must be positive");
-                      // The density model, gates and voxel grids assume a MAV, not a building.
-                      if ((c.target_size.array() > 10.0).any()) r.fail(v, p, "a MAV larger than 10 m");
+                      c.target.size = r.vec3(v, p);
                     }
-                    if (k == "reflectivity") c.target_reflectivity = r.fraction(v, p);
-                    if (k == "fill") c.target_fill = r.fraction(v, p);
+                    if (k == "reflectivity") c.target.reflectivity = r.number(v, p);
+                    if (k == "fill") c.target.fill = r.number(v, p);
                   });
           } else if (key == "sensor") {
             r.map(
@@ -82,18 +88,17 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                   if (k == "model") {
                     const auto m = parse_sensor_model(r.string(v, p));
                     if (!m) r.fail(v, p, fmt::format("unknown sensor model '{}'", v.Scalar()));
-                    c.sensor = *m;
+                    c.sensor.model = *m;
                   }
-                  if (k == "position") c.sensor_pose.position = r.vec3(v, p);
-                  if (k == "roll_deg") c.sensor_pose.roll = deg_to_rad(r.number(v, p));
-                  if (k == "pitch_deg") c.sensor_pose.pitch = deg_to_rad(r.number(v, p));
-                  if (k == "yaw_deg") c.sensor_pose.yaw = deg_to_rad(r.number(v, p));
+                  if (k == "position") c.sensor.pose.position = r.vec3(v, p);
+                  if (k == "roll_deg") c.sensor.pose.roll = deg_to_rad(r.number(v, p));
+                  if (k == "pitch_deg") c.sensor.pose.pitch = deg_to_rad(r.number(v, p));
+                  if (k == "yaw_deg") c.sensor.pose.yaw = deg_to_rad(r.number(v, p));
                   if (k == "range_noise") {
-                    c.range_noise = r.optional_number(v, p);
-                    if (c.range_noise && !(*c.range_noise > 0)) r.fail(v, p, "must be positive");
+                    c.sensor.range_noise = r.optional_number(v, p);
                   }
-                  if (k == "ground_z") c.ground_z = r.optional_number(v, p);
-                  if (k == "ground_survey_s") c.ground_survey_s = r.in_range(v, p, 0.0, 10.0, "survey time (s)");
+                  if (k == "ground_z") c.sensor.ground_z = r.optional_number(v, p);
+                  if (k == "ground_survey_s") c.sensor.ground_survey_s = r.number(v, p);
                 });
           } else if (key == "mode") {
             const std::string m = r.string(n, path);
@@ -104,70 +109,63 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
             else
               r.fail(n, path, fmt::format("expected adaptive or fixed, got '{}'", m));
           } else if (key == "fixed_hz") {
-            c.fixed_hz = r.positive(n, path);
+            c.fixed_hz = r.number(n, path);
           } else if (key == "streams") {
             r.map(n, path, {"hf", "mf", "lf_window_s", "lf_period_s", "density_safety", "blur_fraction"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
-                    if (k == "hf") read_stream(r, v, p, c.hf);
-                    if (k == "mf") read_stream(r, v, p, c.mf);
-                    if (k == "lf_window_s") {
-                      c.lf_window_s = r.number(v, p);
-                      if (c.lf_window_s < 1 || c.lf_window_s > 5) r.fail(v, p, "must lie in 1..5 s");
-                    }
-                    if (k == "lf_period_s") c.lf_period_s = r.positive(v, p);
-                    if (k == "density_safety") {
-                      c.density_safety = r.number(v, p);
-                      if (c.density_safety < 1) r.fail(v, p, "must be at least 1");
-                    }
-                    if (k == "blur_fraction") c.blur_fraction = r.positive(v, p);
+                    if (k == "hf") read_stream(r, v, p, c.streams.hf);
+                    if (k == "mf") read_stream(r, v, p, c.streams.mf);
+                    if (k == "lf_window_s") c.streams.lf_window_s = r.number(v, p);
+                    if (k == "lf_period_s") c.streams.lf_period_s = r.number(v, p);
+                    if (k == "density_safety") c.streams.density_safety = r.number(v, p);
+                    if (k == "blur_fraction") c.streams.blur_fraction = r.number(v, p);
                   });
           } else if (key == "extraction") {
             r.map(n, path,
                   {"gate_sigma", "gate_margin", "gate_max_radius", "min_cluster_points", "nis_gate",
                    "motion_compensation", "surface_bias_correction", "ground_margin_sigma"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
-                    if (k == "gate_sigma") c.gate_sigma = r.positive(v, p);
-                    if (k == "gate_margin") c.gate_margin = r.non_negative(v, p);
-                    if (k == "gate_max_radius") c.gate_max_radius = r.positive(v, p);
-                    if (k == "min_cluster_points") c.min_cluster_points = r.count(v, p);
-                    if (k == "nis_gate") c.nis_gate = r.positive(v, p);
-                    if (k == "motion_compensation") c.motion_compensation = r.boolean(v, p);
-                    if (k == "surface_bias_correction") c.surface_bias_correction = r.boolean(v, p);
-                    if (k == "ground_margin_sigma") c.ground_margin_sigma = r.non_negative(v, p);
+                    if (k == "gate_sigma") c.extraction.gate_sigma = r.number(v, p);
+                    if (k == "gate_margin") c.extraction.gate_margin = r.number(v, p);
+                    if (k == "gate_max_radius") c.extraction.gate_max_radius = r.number(v, p);
+                    if (k == "min_cluster_points") c.extraction.min_cluster_points = r.count(v, p);
+                    if (k == "nis_gate") c.extraction.nis_gate = r.number(v, p);
+                    if (k == "motion_compensation") c.extraction.motion_compensation = r.boolean(v, p);
+                    if (k == "surface_bias_correction") c.extraction.surface_bias_correction = r.boolean(v, p);
+                    if (k == "ground_margin_sigma") c.extraction.ground_margin_sigma = r.number(v, p);
                   });
           } else if (key == "fusion") {
             r.map(n, path,
                   {"accel_psd", "measurement_floor", "flat_coverage", "fixed_lag_s", "initial_pos_sigma",
                    "initial_vel_sigma"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
-                    if (k == "accel_psd") c.accel_psd = r.positive(v, p);
-                    if (k == "measurement_floor") c.measurement_floor = r.non_negative(v, p);
-                    if (k == "flat_coverage") c.flat_coverage = r.boolean(v, p);
-                    if (k == "fixed_lag_s") c.fixed_lag_s = r.non_negative(v, p);
-                    if (k == "initial_pos_sigma") c.initial_pos_sigma = r.positive(v, p);
-                    if (k == "initial_vel_sigma") c.initial_vel_sigma = r.positive(v, p);
+                    if (k == "accel_psd") c.fusion.accel_psd = r.number(v, p);
+                    if (k == "measurement_floor") c.fusion.measurement_floor = r.number(v, p);
+                    if (k == "flat_coverage") c.fusion.flat_coverage = r.boolean(v, p);
+                    if (k == "fixed_lag_s") c.fusion.fixed_lag_s = r.number(v, p);
+                    if (k == "initial_pos_sigma") c.fusion.initial_pos_sigma = r.number(v, p);
+                    if (k == "initial_vel_sigma") c.fusion.initial_vel_sigma = r.number(v, p);
                   });
           } else if (key == "track") {
             r.map(n, path, {"coast_after_s", "lost_after_s", "lost_pos_sigma", "max_speed", "max_accel"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
-                    if (k == "coast_after_s") c.coast_after_s = r.positive(v, p);
-                    if (k == "lost_after_s") c.lost_after_s = r.positive(v, p);
-                    if (k == "lost_pos_sigma") c.lost_pos_sigma = r.positive(v, p);
-                    if (k == "max_speed") c.max_speed = r.positive(v, p);
-                    if (k == "max_accel") c.max_accel = r.positive(v, p);
+                    if (k == "coast_after_s") c.track.coast_after_s = r.number(v, p);
+                    if (k == "lost_after_s") c.track.lost_after_s = r.number(v, p);
+                    if (k == "lost_pos_sigma") c.track.lost_pos_sigma = r.number(v, p);
+                    if (k == "max_speed") c.track.max_speed = r.number(v, p);
+                    if (k == "max_accel") c.track.max_accel = r.number(v, p);
                   });
-            if (c.coast_after_s > c.lost_after_s) r.fail(n, path, "coast_after_s exceeds lost_after_s");
           } else if (key == "validator") {
             r.map(n, path,
                   {"voxel_size", "corridor_margin", "iou_threshold", "dimension_tolerance", "min_states",
                    "min_expected", "min_dimension_points", "demote_after"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
-                    if (k == "voxel_size") c.validator.voxel_size = r.positive(v, p);
-                    if (k == "corridor_margin") c.validator.corridor_margin = r.non_negative(v, p);
-                    if (k == "iou_threshold") c.validator.iou_threshold = r.fraction(v, p);
-                    if (k == "dimension_tolerance") c.validator.dimension_tolerance = r.positive(v, p);
+                    if (k == "voxel_size") c.validator.voxel_size = r.number(v, p);
+                    if (k == "corridor_margin") c.validator.corridor_margin = r.number(v, p);
+                    if (k == "iou_threshold") c.validator.iou_threshold = r.number(v, p);
+                    if (k == "dimension_tolerance") c.validator.dimension_tolerance = r.number(v, p);
                     if (k == "min_states") c.validator.min_states = r.count(v, p);
-                    if (k == "min_expected") c.validator.min_expected = r.non_negative(v, p);
+                    if (k == "min_expected") c.validator.min_expected = r.number(v, p);
                     if (k == "min_dimension_points") c.validator.min_dimension_points = r.count(v, p);
                     if (k == "demote_after") {
                       const double d = r.in_range(v, p, 0, 1e6, "count (0: never)");
@@ -179,12 +177,12 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
             r.map(n, path, {"enabled", "max_rate", "max_accel", "margin_deg", "gain", "lookahead_s", "deadband_deg"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
                     if (k == "enabled") c.fov.enabled = r.boolean(v, p);
-                    if (k == "max_rate") c.fov.max_rate = r.positive(v, p);
-                    if (k == "max_accel") c.fov.max_accel = r.positive(v, p);
-                    if (k == "margin_deg") c.fov.margin_deg = r.non_negative(v, p);
-                    if (k == "gain") c.fov.gain = r.positive(v, p);
-                    if (k == "lookahead_s") c.fov.lookahead_s = r.non_negative(v, p);
-                    if (k == "deadband_deg") c.fov.deadband_deg = r.non_negative(v, p);
+                    if (k == "max_rate") c.fov.max_rate = r.number(v, p);
+                    if (k == "max_accel") c.fov.max_accel = r.number(v, p);
+                    if (k == "margin_deg") c.fov.margin_deg = r.number(v, p);
+                    if (k == "gain") c.fov.gain = r.number(v, p);
+                    if (k == "lookahead_s") c.fov.lookahead_s = r.number(v, p);
+                    if (k == "deadband_deg") c.fov.deadband_deg = r.number(v, p);
                   });
           } else if (key == "background") {
             r.map(n, path,
@@ -193,15 +191,15 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
                     auto& b = c.background;
                     if (k == "enabled") b.enabled = r.boolean(v, p);
-                    if (k == "cell_deg") b.cell_deg = r.positive(v, p);
+                    if (k == "cell_deg") b.cell_deg = r.number(v, p);
                     if (k == "min_el_deg") b.min_el_deg = r.number(v, p);
                     if (k == "max_el_deg") b.max_el_deg = r.number(v, p);
-                    if (k == "learn_margin") b.learn_margin = r.non_negative(v, p);
-                    if (k == "exclusion") b.exclusion = r.non_negative(v, p);
-                    if (k == "forget_s") b.forget_s = r.positive(v, p);
-                    if (k == "min_static_s") b.min_static_s = r.non_negative(v, p);
-                    if (k == "range_tolerance") b.range_tolerance = r.non_negative(v, p);
-                    if (k == "mixed_depth") b.mixed_depth = r.non_negative(v, p);
+                    if (k == "learn_margin") b.learn_margin = r.number(v, p);
+                    if (k == "exclusion") b.exclusion = r.number(v, p);
+                    if (k == "forget_s") b.forget_s = r.number(v, p);
+                    if (k == "min_static_s") b.min_static_s = r.number(v, p);
+                    if (k == "range_tolerance") b.range_tolerance = r.number(v, p);
+                    if (k == "mixed_depth") b.mixed_depth = r.number(v, p);
                     if (k == "mixed_correction") b.mixed_correction = r.boolean(v, p);
                   });
           } else if (key == "acquisition") {
@@ -210,22 +208,19 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                    "min_travel", "max_residual", "max_gap_s"},
                   [&](const std::string& k, const YAML::Node& v, const std::string& p) {
                     auto& a = c.acquisition;
-                    if (k == "window_s") a.window_s = r.positive(v, p);
-                    if (k == "max_range") a.max_range = r.positive(v, p);
+                    if (k == "window_s") a.window_s = r.number(v, p);
+                    if (k == "max_range") a.max_range = r.number(v, p);
                     if (k == "min_points") a.min_points = r.count(v, p);
-                    if (k == "size_tolerance") a.size_tolerance = r.non_negative(v, p);
-                    if (k == "max_count_ratio") a.max_count_ratio = r.positive(v, p);
+                    if (k == "size_tolerance") a.size_tolerance = r.number(v, p);
+                    if (k == "max_count_ratio") a.max_count_ratio = r.number(v, p);
                     if (k == "confirm_detections") a.confirm_detections = r.count(v, p);
-                    if (k == "min_travel") a.min_travel = r.non_negative(v, p);
-                    if (k == "max_residual") a.max_residual = r.positive(v, p);
-                    if (k == "max_gap_s") a.max_gap_s = r.positive(v, p);
+                    if (k == "min_travel") a.min_travel = r.number(v, p);
+                    if (k == "max_residual") a.max_residual = r.number(v, p);
+                    if (k == "max_gap_s") a.max_gap_s = r.number(v, p);
                   });
           }
         });
-  if (c.background.min_el_deg >= c.background.max_el_deg)
-    throw InputError(fmt::format("{}: background.min_el_deg must be below background.max_el_deg", source_name));
-  if (c.hf.max_integration_s > c.mf.max_integration_s)
-    throw InputError(fmt::format("{}: streams.hf.max_integration_s exceeds streams.mf.max_integration_s", source_name));
+  r.check(c);
   return c;
 }
 

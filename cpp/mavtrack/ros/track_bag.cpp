@@ -23,8 +23,9 @@ rosbridge::EstimateData to_estimate_data(const Estimate& e, const TrackerConfig&
 }
 
 double display_gate_radius(const Estimate& e, const TrackerConfig& config) {
-  return std::min(config.gate_max_radius,
-                  config.gate_sigma * e.sigma + 0.5 * config.target_size.norm() + config.gate_margin);
+  return std::min(
+      config.extraction.gate_max_radius,
+      config.extraction.gate_sigma * e.sigma + 0.5 * config.target.size.norm() + config.extraction.gate_margin);
 }
 
 struct TrackBagWriter::Impl {

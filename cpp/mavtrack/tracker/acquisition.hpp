@@ -35,6 +35,7 @@ struct AcquisitionConfig {
   /// diagonal).
   double max_residual = 0.08;
   double max_gap_s = 0.4;  ///< a candidate not seen for this long is dropped
+  friend bool operator==(const AcquisitionConfig&, const AcquisitionConfig&) = default;
 };
 
 /// The MAV found: its state at `t`, for Tracker initialisation.

@@ -33,6 +33,7 @@ struct BackgroundConfig {
   /// Moves a possibly mixed return (with a surface other than the ground behind it) to the middle
   /// of the depths the MAV can have: between that surface minus mixed_depth and the return.
   bool mixed_correction = true;
+  friend bool operator==(const BackgroundConfig&, const BackgroundConfig&) = default;
 };
 
 class BackgroundModel {

@@ -1,5 +1,7 @@
 #include "mavtrack/tracker/extraction.hpp"
 
+#include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -45,14 +47,12 @@ double visible_surface_offset(const Eigen::Vector3d& size, const Eigen::Vector3d
   return sum / kYawSamples;
 }
 
-Extractor::Extractor(const TrackerConfig& config) : config_(&config), cluster_radius_(config.target_size.norm()) {}
+Extractor::Extractor(const ExtractionConfig& config, const Eigen::Vector3d& target_size, double max_count_ratio)
+    : config_(&config), size_(target_size), max_count_ratio_(max_count_ratio), cluster_radius_(target_size.norm()) {}
 
 const Extraction& Extractor::extract(std::span<const WorldPoint> points, const ExtractionInput& in) {
   Extraction& r = result_;
   r = Extraction{};
-  gated_.clear();
-  shell_.clear();
-  const double r2 = in.gate_radius * in.gate_radius;
   // Mean shift with the MAV's diagonal plus 3 sigma of point noise: converges onto the
   // MAV's points and ignores clutter farther than one MAV size.
   double radius = cluster_radius_ + 3.0 * in.point_sigma;
@@ -61,7 +61,25 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
                             ? 0.0
                             : 0.5 * in.v.norm() * ns_to_s(points.back().t - points.front().t);
   // Points beyond the gate still count for the size test of a cluster near the gate's edge.
-  const double reach = in.gate_radius + 2.0 * (radius + streak);
+  collect_gate(points, in, in.gate_radius + 2.0 * (radius + streak));
+  r.gated = static_cast<int>(gated_.size());
+  if (gated_.empty()) return r;
+
+  // Without motion compensation the points keep their raw offsets from the prediction at t_ref.
+  if (!config_->motion_compensation) {
+    for (Gated& g : gated_) g.p += in.v * ns_to_s(g.t - in.t_ref);
+    for (Gated& g : shell_) g.p += in.v * ns_to_s(g.t - in.t_ref);
+    const TimeNs span = gated_.back().t - gated_.front().t;
+    radius += 0.5 * in.v.norm() * ns_to_s(span);
+  }
+  select_nearest(in, radius * radius);
+  return r;
+}
+
+void Extractor::collect_gate(std::span<const WorldPoint> points, const ExtractionInput& in, double reach) {
+  gated_.clear();
+  shell_.clear();
+  const double r2 = in.gate_radius * in.gate_radius;
   const double reach2 = reach * reach;
   // Gate: the gate follows the predicted path within the frame, so a fast MAV stays inside a gate
   // sized for the position uncertainty, not for the whole frame's motion.
@@ -74,17 +92,21 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     else if (q2 <= reach2)
       shell_.push_back({q, wp.t, wp.background});
   }
-  r.gated = static_cast<int>(gated_.size());
-  if (gated_.empty()) return r;
+}
 
-  // Without motion compensation the points keep their raw offsets from the prediction at t_ref.
-  if (!config_->motion_compensation) {
-    for (Gated& g : gated_) g.p += in.v * ns_to_s(g.t - in.t_ref);
-    for (Gated& g : shell_) g.p += in.v * ns_to_s(g.t - in.t_ref);
-    const TimeNs span = gated_.back().t - gated_.front().t;
-    radius += 0.5 * in.v.norm() * ns_to_s(span);
+int Extractor::claim(const Eigen::Vector3d& c, double rc2, double outer2) {
+  int n_outer = 0;
+  for (std::size_t i = 0; i < gated_.size(); ++i) {
+    const double q2 = (gated_[i].p - c).squaredNorm();
+    if (q2 <= rc2) assigned_[i] = 1;
+    if (q2 <= outer2) ++n_outer;
   }
-  const double rc2 = radius * radius, outer2 = 4.0 * rc2;
+  return n_outer;
+}
+
+void Extractor::select_nearest(const ExtractionInput& in, double rc2) {
+  Extraction& r = result_;
+  const double outer2 = 4.0 * rc2;
   // While tracking, the gate is small and the filter rejects stray returns: background points do
   // not count against a cluster (the MAV brushing past a column stays MAV-sized).
   const double depth_tol = -1.0;
@@ -98,12 +120,7 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     Eigen::Vector3d c = gated_[seed].p;
     const int n = mean_shift(c, rc2);
     if (n == 0) continue;
-    int n_outer = 0;
-    for (std::size_t i = 0; i < gated_.size(); ++i) {
-      const double q2 = (gated_[i].p - c).squaredNorm();
-      if (q2 <= rc2) assigned_[i] = 1;
-      if (q2 <= outer2) ++n_outer;
-    }
+    int n_outer = claim(c, rc2, outer2);
     n_outer += shell_count(c, (in.p_pred + c - in.sensor_origin).normalized(), outer2, depth_tol);
     // The same size test as reacquisition: a patch of a wall or a person has points all around
     // it, a MAV (even a single return of one) has an (almost) empty neighbourhood.
@@ -124,7 +141,6 @@ const Extraction& Extractor::extract(std::span<const WorldPoint> points, const E
     }
     found = true;
   }
-  return r;
 }
 
 int Extractor::shell_count(const Eigen::Vector3d& c, const Eigen::Vector3d& los, double outer2,
@@ -209,7 +225,7 @@ void Extractor::finalize(const Eigen::Vector3d& c, double rc2, const Eigen::Vect
   // centroid towards a wall (the paper's failure case). Points deeper than the nearest one by
   // more than the MAV's own depth extent plus noise are not the MAV's surface.
   {
-    const Eigen::Vector3d& sz = config_->target_size;
+    const Eigen::Vector3d& sz = size_;
     const double sin_e = std::abs(los.z()), cos_e = std::sqrt(std::max(0.0, 1.0 - sin_e * sin_e));
     const double depth_window = std::hypot(sz.x(), sz.y()) * cos_e + sz.z() * sin_e + 3.0 * point_sigma;
     double nearest = std::numeric_limits<double>::infinity();
@@ -250,7 +266,7 @@ void Extractor::finalize(const Eigen::Vector3d& c, double rc2, const Eigen::Vect
     r.centroid += r.los_basis * q - mean;
   }
   if (config_->surface_bias_correction) {
-    r.surface_offset = visible_surface_offset(config_->target_size, los);
+    r.surface_offset = visible_surface_offset(size_, los);
     r.centroid += r.surface_offset * los;
   }
   r.found = true;
@@ -285,48 +301,9 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
     if (seed == gated_.size()) break;
     Eigen::Vector3d c = gated_[seed].p;
     const int n = mean_shift(c, rc2);
-    int n_outer = 0;
-    for (std::size_t i = 0; i < gated_.size(); ++i) {
-      const double q2 = (gated_[i].p - c).squaredNorm();
-      if (q2 <= rc2) assigned_[i] = 1;
-      if (q2 <= outer2) ++n_outer;
-    }
+    int n_outer = claim(c, rc2, outer2);
     n_outer += shell_count(c, (in.center + c - in.sensor_origin).normalized(), outer2, depth_tol);
-    const bool mav_sized = is_mav_sized(n, n_outer);
-    int needed = in.min_points;
-    // A cluster with many more returns than the MAV gives at its range is a larger object (the
-    // legs of a person walking past the lost MAV are MAV-sized and compact), as in acquisition.
-    // The count is bounded from the larger of the model's count and the stream's minimum: the
-    // model is a field-of-view average, and a frame of a pattern's dense part holds several times
-    // the average on a small MAV (8 returns of a Tello 6.8 m from a Horizon in 10 ms, ~1 expected).
-    bool too_many = false;
-    if (in.density) {
-      const double d = (in.center + c - in.sensor_origin).norm();
-      const double expected = in.density->expected_points(d, in.integration_s, 0.0);
-      needed = std::max(in.min_points, static_cast<int>(std::ceil(0.25 * expected)));
-      too_many =
-          n > config_->acquisition.max_count_ratio * std::max(expected, static_cast<double>(in.stream_min_points));
-    }
-    if (n < needed || too_many || !mav_sized || in.center.z() + c.z() < in.min_z ||
-        (!in.accept_ground_noise && only_ground_noise(c, rc2)))
-      continue;
-    if (std::isfinite(in.noise_rad)) {
-      const Eigen::Vector3d los = in.center + c - in.sensor_origin;
-      const double d = los.norm();
-      const Eigen::Vector3d W = projected_extent(config_->target_size, los / d, d, in.footprint_rad);
-      // Over a slice the smear is small; over the whole frame the span holds all the MAV's
-      // returns (a pattern may cover a larger object only in part within a slice).
-      Eigen::Vector2d whole, sliced;
-      spans_across(c, rc2, in.center, in.sensor_origin, in.slice_s, whole, sliced);
-      const auto wider = [&](const Eigen::Vector2d& span, double duration) {
-        const double slack = d * in.noise_rad + in.max_speed * duration;
-        return span.x() > W.y() + slack || span.y() > W.z() + slack;
-      };
-      if (wider(whole, in.integration_s) || wider(sliced, in.slice_s)) {
-        ++r.oversized;
-        continue;
-      }
-    }
+    if (!is_candidate(in, c, n, is_mav_sized(n, n_outer), rc2)) continue;
     ++candidates;
     const double m = c.dot(S_inv * c);
     if (m > in.max_mahalanobis) continue;  // the motion model cannot explain it
@@ -339,6 +316,43 @@ const Extraction& Extractor::reacquire(std::span<const WorldPoint> points, const
   if (candidates == 0) return r;
   finalize(best_c, rc2, in.center, Eigen::Vector3d::Zero(), 0, false, in.sensor_origin, in.point_sigma);
   return r;
+}
+
+bool Extractor::is_candidate(const ReacquireInput& in, const Eigen::Vector3d& c, int n, bool mav_sized, double rc2) {
+  int needed = in.min_points;
+  // A cluster with many more returns than the MAV gives at its range is a larger object (the
+  // legs of a person walking past the lost MAV are MAV-sized and compact), as in acquisition.
+  // The count is bounded from the larger of the model's count and the stream's minimum: the
+  // model is a field-of-view average, and a frame of a pattern's dense part holds several times
+  // the average on a small MAV (8 returns of a Tello 6.8 m from a Horizon in 10 ms, ~1 expected).
+  bool too_many = false;
+  if (in.density) {
+    const double d = (in.center + c - in.sensor_origin).norm();
+    const double expected = in.density->expected_points(d, in.integration_s, 0.0);
+    needed = std::max(in.min_points, static_cast<int>(std::ceil(0.25 * expected)));
+    too_many = n > max_count_ratio_ * std::max(expected, static_cast<double>(in.stream_min_points));
+  }
+  if (n < needed || too_many || !mav_sized || in.center.z() + c.z() < in.min_z ||
+      (!in.accept_ground_noise && only_ground_noise(c, rc2)))
+    return false;
+  if (std::isfinite(in.noise_rad)) {
+    const Eigen::Vector3d los = in.center + c - in.sensor_origin;
+    const double d = los.norm();
+    const Eigen::Vector3d W = projected_extent(size_, los / d, d, in.footprint_rad);
+    // Over a slice the smear is small; over the whole frame the span holds all the MAV's
+    // returns (a pattern may cover a larger object only in part within a slice).
+    Eigen::Vector2d whole, sliced;
+    spans_across(c, rc2, in.center, in.sensor_origin, in.slice_s, whole, sliced);
+    const auto wider = [&](const Eigen::Vector2d& span, double duration) {
+      const double slack = d * in.noise_rad + in.max_speed * duration;
+      return span.x() > W.y() + slack || span.y() > W.z() + slack;
+    };
+    if (wider(whole, in.integration_s) || wider(sliced, in.slice_s)) {
+      ++result_.oversized;
+      return false;
+    }
+  }
+  return true;
 }
 
 void Extractor::spans_across(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base,

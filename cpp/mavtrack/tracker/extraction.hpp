@@ -12,10 +12,30 @@
 
 #include "mavtrack/core/point.hpp"
 #include "mavtrack/tracker/density_model.hpp"
-#include "mavtrack/tracker/tracker_config.hpp"
-#include "mavtrack/tracker/trajectory_validator.hpp"
+#include "mavtrack/tracker/types.hpp"
 
 namespace mavtrack {
+
+struct ExtractionConfig {
+  double gate_sigma = 3.0;       ///< gate radius: this many position sigmas ...
+  double gate_margin = 0.05;     ///< ... plus the MAV's half diagonal, half the blur and this (m)
+  double gate_max_radius = 1.0;  ///< cap of the gate while tracking (m)
+  /// Fewest points a frame is accepted with. Any MAV-sized cluster (nothing but noise in the shell
+  /// out to twice the cluster radius) counts: the sensor may deliver fewer returns than the density
+  /// model expects (a dark MAV, a sparse part of the pattern). A cluster below min(stream
+  /// min_points, half the expected count) must also pass the innovation test (nis_gate). One point
+  /// suffices: its covariance spans the whole MAV.
+  int min_cluster_points = 1;
+  /// Innovations whose normalised squared distance exceeds this are rejected (chi-square, 3 dof,
+  /// 99.9 %); while lost, a cluster beyond it restarts the filter instead.
+  double nis_gate = 16.27;
+  bool motion_compensation = true;      ///< move points to the frame's mean time with the velocity
+  bool surface_bias_correction = true;  ///< shift the centroid by the hidden half depth of the MAV
+  /// Points closer than this to the ground (in units of the ground points' z noise, at least 1 cm)
+  /// are removed.
+  double ground_margin_sigma = 3.0;
+  friend bool operator==(const ExtractionConfig&, const ExtractionConfig&) = default;
+};
 
 /// What one frame's extraction needs to know about the track.
 struct ExtractionInput {
@@ -104,7 +124,8 @@ double visible_surface_offset(const Eigen::Vector3d& size, const Eigen::Vector3d
 
 class Extractor {
  public:
-  explicit Extractor(const TrackerConfig& config);
+  /// `target_size`: the MAV's full extents; `max_count_ratio`: AcquisitionConfig's.
+  Extractor(const ExtractionConfig& config, const Eigen::Vector3d& target_size, double max_count_ratio);
 
   /// Extracts the MAV from `points` (time-ordered, ground already removed): the MAV-sized cluster
   /// (is_mav_sized) seeded nearest the prediction; clusters that continue beyond the MAV are
@@ -123,6 +144,14 @@ class Extractor {
     bool mixed = false;
     bool ground_noise = false;
   };
+  // Fills gated_ (within the gate around the predicted path) and shell_ (out to `reach`).
+  void collect_gate(std::span<const WorldPoint> points, const ExtractionInput& in, double reach);
+  // The cluster nearest the prediction that passes the size tests; the others counted.
+  void select_nearest(const ExtractionInput& in, double rc2);
+  // Marks the gated points within sqrt(rc2) of c as assigned; returns those within sqrt(outer2).
+  int claim(const Eigen::Vector3d& c, double rc2, double outer2);
+  // The lost search's tests of a cluster of n points at c: count for its range, size, height.
+  bool is_candidate(const ReacquireInput& in, const Eigen::Vector3d& c, int n, bool mav_sized, double rc2);
   // Points of the size test's shell around a cluster at `c`: every foreground point, and the
   // background points within depth_tol of the cluster's depth along `los` (a leftover return of
   // a column has the column around it; a MAV in front of a wall does not continue into the wall
@@ -144,7 +173,9 @@ class Extractor {
   void finalize(const Eigen::Vector3d& c, double rc2, const Eigen::Vector3d& base, const Eigen::Vector3d& v,
                 TimeNs t_ref, bool compensated, const Eigen::Vector3d& sensor_origin, double point_sigma);
 
-  const TrackerConfig* config_;
+  const ExtractionConfig* config_;
+  Eigen::Vector3d size_;
+  double max_count_ratio_;
   // Mean-shift window: the target's full diagonal. The window sits on the centroid of the visible
   // side, not on the centre; a half diagonal would clip the far ends of an obliquely seen side
   // face and pull a large MAV's centroid sideways.

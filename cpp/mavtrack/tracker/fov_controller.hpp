@@ -21,6 +21,7 @@ struct FovControllerConfig {
   /// Half-width of the dead band around the FoV centre (degrees): no proportional action inside,
   /// so estimate noise near the centre does not make the robot jitter.
   double deadband_deg = 5;
+  friend bool operator==(const FovControllerConfig&, const FovControllerConfig&) = default;
 };
 
 class FovController {

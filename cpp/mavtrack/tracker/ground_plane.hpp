@@ -5,7 +5,10 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <span>
 #include <vector>
+
+#include "mavtrack/core/point.hpp"
 
 namespace mavtrack {
 
@@ -58,10 +61,63 @@ class GroundSurvey {
  private:
   double z_sigma(const Eigen::Vector3d& rel) const;  // height noise of a ground return at `rel`
 
+ public:
+  /// z = c + a x + b y, relative to the sensor.
+  struct Plane {
+    double c = 0, a = 0, b = 0;
+    double at(double x, double y) const { return c + a * x + b * y; }
+  };
+
+ private:
+  // The plane refined by least squares on the returns near it, as a GroundPlane (none when it
+  // rests on too few returns or is too steep).
+  std::optional<GroundPlane> refine(Plane plane) const;
+
   GroundSurveyConfig config_;
   Eigen::Vector3d origin_;
   double sr_, sa_, tan_min_;
   std::vector<Eigen::Vector3f> points_;  // relative to the sensor
 };
+
+/// The start of a run without a given ground: the first points are held and the static scene's
+/// returns among them surveyed; when the survey ends the plane is fitted and the held points are
+/// tracked.
+class StartupSurvey {
+ public:
+  /// Surveys from t for duration_s; the returns within `exclusion` of `mav` (a known start) are
+  /// no ground. A restart within a running survey only moves the exclusion.
+  void begin(TimeNs t, double duration_s, const std::optional<Eigen::Vector3d>& mav, const Eigen::Vector3d& origin,
+             double range_sigma, double angular_sigma_rad, double exclusion, double min_range);
+  bool active() const { return survey_.has_value(); }
+  /// Holds the points of `chunk` before the survey's end and surveys its returns in the world
+  /// (`rotation_at(t)`: sensor-to-world rotation); returns how many it held.
+  template <class RotationAt>
+  std::size_t hold(std::span<const Point> chunk, RotationAt&& rotation_at);
+  /// The plane (none where too little ground was seen); the held points move to `held`.
+  std::optional<GroundPlane> end(std::vector<Point>& held);
+
+ private:
+  std::optional<GroundSurvey> survey_;
+  TimeNs end_ = 0;
+  std::optional<Eigen::Vector3d> mav_;
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  double exclusion_ = 0;
+  float blind2_ = 0;
+  std::vector<Point> held_;
+};
+
+template <class RotationAt>
+std::size_t StartupSurvey::hold(std::span<const Point> chunk, RotationAt&& rotation_at) {
+  for (std::size_t i = 0; i < chunk.size(); ++i) {
+    const Point& pt = chunk[i];
+    if (pt.t >= end_) return i;
+    held_.push_back(pt);
+    if (!pt.xyz.allFinite() || pt.is_no_return() || pt.xyz.squaredNorm() < blind2_) continue;
+    const Eigen::Vector3d pw = rotation_at(pt.t) * pt.xyz.cast<double>() + origin_;
+    if (mav_ && (pw - *mav_).norm() < exclusion_) continue;
+    survey_->add(pw.cast<float>());
+  }
+  return chunk.size();
+}
 
 }  // namespace mavtrack

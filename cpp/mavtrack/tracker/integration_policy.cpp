@@ -4,8 +4,9 @@
 
 namespace mavtrack {
 
-IntegrationPolicy::IntegrationPolicy(const TrackerConfig& config, const DensityModel& density)
-    : config_(&config), density_(&density) {}
+IntegrationPolicy::IntegrationPolicy(const StreamsConfig& config, const Eigen::Vector3d& target_size,
+                                     const DensityModel& density)
+    : config_(&config), size_(target_size), density_(&density) {}
 
 IntegrationDecision IntegrationPolicy::choose(StreamId id, const StreamLimits& lim, double max_s, double distance,
                                               double speed) const {
@@ -24,7 +25,7 @@ IntegrationDecision IntegrationPolicy::hf(double distance, double speed) const {
   const StreamLimits& lim = config_->hf;
   // Blur bound: beyond it the HF frame smears the MAV over more than a fraction of its size and
   // loses its advantage in accuracy over MF.
-  const double size = std::min(config_->target_size.x(), config_->target_size.y());
+  const double size = std::min(size_.x(), size_.y());
   double max_s = lim.max_integration_s;
   bool blur = false;
   if (speed > 0) {

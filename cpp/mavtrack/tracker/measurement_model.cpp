@@ -19,13 +19,14 @@ double MeasurementModel::gate_radius(const KalmanState& pred, double integration
   // sqrt(trace) bounds the largest sigma from above and is cheap.
   const double sp = std::sqrt(pred.P.topLeftCorner<3, 3>().trace());
   const double sv = std::sqrt(pred.P.bottomRightCorner<3, 3>().trace());
-  const double r = cfg.gate_sigma * (sp + 0.5 * integration_s * sv) + 0.5 * cfg.target_size.norm() + cfg.gate_margin;
-  if (track.status() == TrackStatus::tracking) return std::min(r, cfg.gate_max_radius);
+  const double r = cfg.extraction.gate_sigma * (sp + 0.5 * integration_s * sv) + 0.5 * cfg.target.size.norm() +
+                   cfg.extraction.gate_margin;
+  if (track.status() == TrackStatus::tracking) return std::min(r, cfg.extraction.gate_max_radius);
   // Coasting or lost: the white-noise covariance underrates a sustained manoeuvre over a long
   // gap, so the region also holds any deviation from the prediction by an acceleration up to
   // max_accel; it cannot have flown farther than its top speed allows since the last fix.
   const double since = std::max(0.0, track.since_fix(pred.t)) + integration_s;
-  return std::min(r + manoeuvre(cfg.max_accel, since), track.fix_gate() + cfg.max_speed * since);
+  return std::min(r + manoeuvre(cfg.track.max_accel, since), track.fix_gate() + cfg.track.max_speed * since);
 }
 
 ExtractionInput MeasurementModel::gate(const KalmanState& pred, double duration, double distance, double speed,
@@ -62,7 +63,7 @@ ReacquireInput MeasurementModel::search_region(const KalmanState& pred, const Ei
   rq.center = center;
   rq.radius = gate_radius(pred, integration_s, track);
   // The manoeuvre allowance counts as a 3-sigma spread in the candidates' Mahalanobis test.
-  const double man = manoeuvre(cfg.max_accel, std::max(0.0, track.since_fix(pred.t))) / cfg.gate_sigma;
+  const double man = manoeuvre(cfg.track.max_accel, std::max(0.0, track.since_fix(pred.t))) / cfg.extraction.gate_sigma;
   rq.cov = pred.P.topLeftCorner<3, 3>() + man * man * Eigen::Matrix3d::Identity();
   rq.sensor_origin = origin;
   rq.point_sigma = noise_.point_sigma(distance);
@@ -70,19 +71,19 @@ ReacquireInput MeasurementModel::search_region(const KalmanState& pred, const Ei
   rq.stream_min_points = min_points;
   rq.density = density_;
   rq.integration_s = integration_s;
-  rq.max_mahalanobis = cfg.nis_gate;
-  if (ground) rq.min_z = *ground + 0.5 * cfg.target_size.z();
+  rq.max_mahalanobis = cfg.extraction.nis_gate;
+  if (ground) rq.min_z = *ground + 0.5 * cfg.target.size.z();
   // The size test across the line of sight of the tracking gate, with the MAV's top speed for its
   // unknown velocity over a slice of the shortest HF frame.
   rq.footprint_rad = noise_.footprint_rad;
   rq.noise_rad = 6.0 * noise_.angular_sigma;
-  rq.max_speed = cfg.max_speed;
-  rq.slice_s = cfg.hf.min_integration_s;
+  rq.max_speed = cfg.track.max_speed;
+  rq.slice_s = cfg.streams.hf.min_integration_s;
   return rq;
 }
 
 Eigen::Vector3d MeasurementModel::projected_extent(const Eigen::Vector3d& los, double distance) const {
-  return mavtrack::projected_extent(config_->target_size, los, distance, noise_.footprint_rad);
+  return mavtrack::projected_extent(config_->target.size, los, distance, noise_.footprint_rad);
 }
 
 Eigen::Matrix3d MeasurementModel::covariance(const Extraction& ex, double distance) const {
@@ -109,7 +110,7 @@ Eigen::Matrix3d MeasurementModel::covariance(const Extraction& ex, double distan
   const double mixed = static_cast<double>(ex.mixed) / n;
   var[0] += mixed * config_->background.mixed_depth * config_->background.mixed_depth / 12.0;
   return ex.los_basis * var.asDiagonal() * ex.los_basis.transpose() +
-         config_->measurement_floor * config_->measurement_floor * Eigen::Matrix3d::Identity();
+         config_->fusion.measurement_floor * config_->fusion.measurement_floor * Eigen::Matrix3d::Identity();
 }
 
 Measurement MeasurementModel::measure(const Extraction& ex, double distance, double integration_s, int min_points,
@@ -118,7 +119,8 @@ Measurement MeasurementModel::measure(const Extraction& ex, double distance, dou
   m.t = ex.t_mean;
   m.z = ex.centroid;
   m.R = covariance(ex, distance);
-  if (!config_->flat_coverage || !(density_->expected_points(distance, integration_s, pred.v().norm()) >= min_points))
+  if (!config_->fusion.flat_coverage ||
+      !(density_->expected_points(distance, integration_s, pred.v().norm()) >= min_points))
     return m;
   // A dense frame (the pattern puts the stream's count on the MAV or more) whose span across the
   // line of sight is shorter than the MAV's narrowest outline covers it along the few scan lines
@@ -130,7 +132,7 @@ Measurement MeasurementModel::measure(const Extraction& ex, double distance, dou
   // over the frame. Sparse frames are independent samples of the MAV and a frame spanning its
   // outline locates it: the Gaussian holds.
   const Eigen::Vector3d W = projected_extent(ex.los_basis.col(0), distance);
-  const Eigen::Vector3d& sz = config_->target_size;
+  const Eigen::Vector3d& sz = config_->target.size;
   const double sin_e = std::abs(ex.los_basis(2, 0)), cos_e = std::sqrt(std::max(0.0, 1.0 - sin_e * sin_e));
   const double side = std::min(sz.x(), sz.y());
   const Eigen::Vector2d narrowest(side, sz.z() * cos_e + side * sin_e);

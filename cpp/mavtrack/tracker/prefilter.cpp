@@ -81,15 +81,34 @@ struct Prefilter::Slice {
 Prefilter::Prefilter(const TrackerConfig& config, const SensorNoise& noise)
     : config_(&config),
       noise_(noise),
-      odometry_(2.0 * config.lf_window_s + 1.0),
+      odometry_(2.0 * config.streams.lf_window_s + 1.0),
       background_(config.background),
       countdown_(kBackgroundStride) {
-  mount_R_ = config.sensor_pose.to_world(0.0).linear();
+  mount_R_ = config.sensor.pose.to_world(0.0).linear();
   cached_R_ = mount_R_;
 }
 
 double Prefilter::ground_margin_at(double range, double drop) const {
-  return std::max(config_->ground_margin_sigma * noise_.ground_z_sigma(range, drop), 0.01);
+  return std::max(config_->extraction.ground_margin_sigma * noise_.ground_z_sigma(range, drop), 0.01);
+}
+
+void Prefilter::follow(const KalmanState& pred, const Eigen::Vector3d& center, double radius, double learn_lead,
+                       const std::optional<GroundPlane>& plane) {
+  const TrackerConfig& cfg = *config_;
+  region_.t = pred.t;
+  region_.p = center;
+  region_.v = pred.v();
+  region_.radius = radius;
+  region_.learn_lead = learn_lead;
+  const double d = (center - cfg.sensor.pose.position).norm();
+  // The annulus must exclude the MAV even when the prediction is off by a few sigma.
+  const double sp = std::sqrt(pred.P.topLeftCorner<3, 3>().trace());
+  region_.annulus_inner = 0.5 * cfg.target.size.norm() + 3.0 * (noise_.point_sigma(d) + sp) + 0.05;
+  // The ground cut's margin for ground points under the MAV (where no ground is known, it stays).
+  if (auto g = ground_under(plane, local_ground_, center)) {
+    const Eigen::Vector3d ray = Eigen::Vector3d(center.x(), center.y(), *g) - cfg.sensor.pose.position;
+    region_.ground_margin = ground_margin_at(ray.norm(), std::abs(ray.z()));
+  }
 }
 
 const Eigen::Matrix3d& Prefilter::rotation_at(TimeNs t) {
@@ -107,10 +126,10 @@ void Prefilter::insert_search(std::span<const Point> pts, TimeNs t0, TimeNs t1, 
   const TrackerConfig& cfg = *config_;
   const bool turning = std::abs(odometry_.yaw(t1) - odometry_.yaw(t0)) > 1e-6;
   const Eigen::Matrix3f Rm = rotation_at(t0 + (t1 - t0) / 2).cast<float>();
-  const Eigen::Vector3f of = cfg.sensor_pose.position.cast<float>();
+  const Eigen::Vector3f of = cfg.sensor.pose.position.cast<float>();
   const float blind2 = static_cast<float>(noise_.min_range * noise_.min_range);
   const float range2 = static_cast<float>(cfg.acquisition.max_range * cfg.acquisition.max_range);
-  const Eigen::Vector3d& sensor = cfg.sensor_pose.position;
+  const Eigen::Vector3d& sensor = cfg.sensor.pose.position;
   const double drop_z = sensor.z() - (plane ? plane->at(sensor.x(), sensor.y()) : 0.0);
   any_ = true;
   for (const Point& pt : pts) {
@@ -147,7 +166,7 @@ Prefilter::Slice Prefilter::slice(TimeNs t0, TimeNs t1, const std::optional<Grou
   const double yaw0 = odometry_.yaw(t0), yaw1 = odometry_.yaw(t1);
   s.turning = std::abs(yaw1 - yaw0) > 1e-6;
   const Eigen::Matrix3d& Rw = rotation_at(tm);
-  const Eigen::Vector3d origin = cfg.sensor_pose.position;
+  const Eigen::Vector3d origin = cfg.sensor.pose.position;
   s.cw = region_.p + region_.v * ns_to_s(tm - region_.t);
   // The region test runs in the sensor frame: one subtraction and a squared norm per point; only
   // points inside are transformed to the world.
@@ -165,12 +184,12 @@ Prefilter::Slice Prefilter::slice(TimeNs t0, TimeNs t1, const std::optional<Grou
   // Ground samples must lie below the MAV's bottom (plus the point noise, so that the ground
   // under a MAV sitting on it still counts); a ground estimate above that bottom is not the
   // ground under the MAV and is not applied.
-  const double half_h = 0.5 * cfg.target_size.z();
+  const double half_h = 0.5 * cfg.target.size.z();
   s.ground_margin = region_.ground_margin;
   s.sample_top = s.cw.z() - half_h + 0.5 * s.ground_margin;
   s.ground_cut = s.ground && *s.ground < s.cw.z() - half_h + s.ground_margin ? *s.ground + s.ground_margin
                                                                              : -std::numeric_limits<double>::infinity();
-  s.ground_margin_sigma = cfg.ground_margin_sigma;
+  s.ground_margin_sigma = cfg.extraction.ground_margin_sigma;
   s.range_sigma = noise_.range_sigma;
   s.angular_sigma = noise_.angular_sigma;
   s.drop_z = origin.z() - (s.ground ? *s.ground : 0.0);
@@ -180,12 +199,12 @@ Prefilter::Slice Prefilter::slice(TimeNs t0, TimeNs t1, const std::optional<Grou
   // or a hovering MAV would become background.
   const double learn_r = s.r + (cfg.background.enabled ? region_.learn_lead : 0.0);
   s.learn2 = static_cast<float>(learn_r * learn_r);
-  const double excl = 0.5 * cfg.target_size.norm() + cfg.background.exclusion;
+  const double excl = 0.5 * cfg.target.size.norm() + cfg.background.exclusion;
   s.excl2 = static_cast<float>(excl * excl);
   s.bg_noise = static_cast<float>(3.0 * noise_.point_sigma(s.cs_norm));
   s.mixed_depth = static_cast<float>(cfg.background.mixed_depth);
   s.mixed_above = static_cast<float>((s.ground ? *s.ground : -std::numeric_limits<double>::infinity()) +
-                                     cfg.target_size.z() + s.ground_margin);
+                                     cfg.target.size.z() + s.ground_margin);
   s.cwf = s.cw.cast<float>();
   return s;
 }

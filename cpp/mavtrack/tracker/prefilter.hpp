@@ -13,6 +13,7 @@
 #include "mavtrack/tracker/background_model.hpp"
 #include "mavtrack/tracker/extraction.hpp"
 #include "mavtrack/tracker/ground_plane.hpp"
+#include "mavtrack/tracker/kalman_filter.hpp"
 #include "mavtrack/tracker/odometry.hpp"
 #include "mavtrack/tracker/point_window.hpp"
 #include "mavtrack/tracker/sensor_noise.hpp"
@@ -50,7 +51,10 @@ class Prefilter {
   void insert_search(std::span<const Point> pts, TimeNs t0, TimeNs t1, TimeNs collect_from,
                      const std::optional<GroundPlane>& plane, PointWindow& out);
 
-  void set_region(const PrefilterRegion& region) { region_ = region; }
+  /// Follows the prediction `pred` (`center`: its position kept above the ground): returns within
+  /// `radius` of it are kept, the background learns `learn_lead` farther out.
+  void follow(const KalmanState& pred, const Eigen::Vector3d& center, double radius, double learn_lead,
+              const std::optional<GroundPlane>& plane);
   const PrefilterRegion& region() const { return region_; }
   /// The ground cut's margin for a return at `range` from a sensor `drop` metres above the ground.
   double ground_margin_at(double range, double drop) const;

@@ -1,6 +1,7 @@
 #include "mavtrack/tracker/smoother.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <limits>
 #include <optional>
 
@@ -91,6 +92,36 @@ std::vector<std::optional<SmoothedState>> smooth(const std::vector<FilterEvent>&
     i = end - 1;
   }
   return out;
+}
+
+std::vector<Estimate> smooth_estimates(const std::vector<FilterEvent>& log, std::vector<Estimate> estimates,
+                                       double accel_psd, const TrackState& track) {
+  std::vector<std::size_t> order(estimates.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return estimates[a].t < estimates[b].t; });
+  std::vector<TimeNs> times;
+  times.reserve(order.size());
+  for (std::size_t i : order) times.push_back(estimates[i].t);
+  const std::vector<std::optional<SmoothedState>> states = smooth(log, times, accel_psd);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    // Without a state (before the first start, or no log kept) the online estimate stays, as it
+    // does where the backward pass met a singular covariance.
+    if (!states[k] || !states[k]->state.x.allFinite() || !states[k]->state.P.allFinite()) continue;
+    const KalmanState& s = states[k]->state;
+    Estimate& e = estimates[order[k]];
+    e.p = s.p();
+    e.v = s.v();
+    e.cov_p = s.P.topLeftCorner<3, 3>();
+    e.sigma = largest_sigma(e.cov_p);
+    // The lost rule of the online track with the smoothed uncertainty and the manoeuvre allowance
+    // of the nearer measurement, before or after: the smoothed state knows both. A lost stretch
+    // the smoother pins from both sides is coasting, no longer lost.
+    if (e.status == TrackStatus::lost &&
+        !track.lost_between_fixes(e.cov_p, std::min(states[k]->since_s, states[k]->until_s)))
+      e.status = TrackStatus::coasting;
+  }
+  return estimates;
 }
 
 }  // namespace mavtrack

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "mavtrack/tracker/kalman_filter.hpp"
+#include "mavtrack/tracker/track_state.hpp"
+#include "mavtrack/tracker/types.hpp"
 
 namespace mavtrack {
 
@@ -25,5 +27,11 @@ struct SmoothedState {
 /// segment of the latest start at or before it. `accel_psd` must be the filter's.
 std::vector<std::optional<SmoothedState>> smooth(const std::vector<FilterEvent>& log, const std::vector<TimeNs>& times,
                                                  double accel_psd);
+
+/// `estimates` (time-ordered or not) with position, velocity and covariance replaced by the
+/// smoothed state of `log`; status and the rest are kept, except that a lost estimate the
+/// smoothed state pins from both sides (`track`'s lost rule) becomes coasting.
+std::vector<Estimate> smooth_estimates(const std::vector<FilterEvent>& log, std::vector<Estimate> estimates,
+                                       double accel_psd, const TrackState& track);
 
 }  // namespace mavtrack

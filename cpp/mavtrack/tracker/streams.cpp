@@ -10,14 +10,14 @@ Streams::Streams(const TrackerConfig& config, const IntegrationPolicy& policy) :
 void Streams::start(TimeNs t) {
   streams_.clear();
   if (config_->mode == TrackerMode::adaptive) {
-    streams_.push_back({StreamId::hf, t, 0, config_->hf.min_points});
-    streams_.push_back({StreamId::mf, t, 0, config_->mf.min_points});
+    streams_.push_back({StreamId::hf, t, 0, config_->streams.hf.min_points});
+    streams_.push_back({StreamId::mf, t, 0, config_->streams.mf.min_points});
   } else {
     const double i = 1.0 / config_->fixed_hz;
-    streams_.push_back(
-        {i <= config_->hf.max_integration_s ? StreamId::hf : StreamId::mf, t, i, config_->hf.min_points});
+    streams_.push_back({i <= config_->streams.hf.max_integration_s ? StreamId::hf : StreamId::mf, t, i,
+                        config_->streams.hf.min_points});
   }
-  lf_next_ = t + s_to_ns(config_->lf_period_s);
+  lf_next_ = t + s_to_ns(config_->streams.lf_period_s);
 }
 
 IntegrationDecision Streams::plan(Stream& s, double distance, double speed) const {
@@ -29,7 +29,8 @@ IntegrationDecision Streams::plan(Stream& s, double distance, double speed) cons
   // A degenerate configuration (accepted limits that make the density model overflow) must not
   // stop the streams: fall back to the stream's shortest window.
   if (!std::isfinite(d.integration_s) || d.integration_s <= 0)
-    d.integration_s = s.id == StreamId::hf ? config_->hf.min_integration_s : config_->mf.min_integration_s;
+    d.integration_s =
+        s.id == StreamId::hf ? config_->streams.hf.min_integration_s : config_->streams.mf.min_integration_s;
   s.integration_s = d.integration_s;
   s.t_end += std::max<TimeNs>(s_to_ns(d.integration_s), 1);
   return d;

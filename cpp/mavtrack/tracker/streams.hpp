@@ -39,7 +39,7 @@ class Streams {
   Stream* due(TimeNs t);
   /// Time of the next LF validation, and moving it on by a period after one at t_end.
   TimeNs next_validation() const { return lf_next_; }
-  void validated(TimeNs t_end) { lf_next_ = t_end + s_to_ns(config_->lf_period_s); }
+  void validated(TimeNs t_end) { lf_next_ = t_end + s_to_ns(config_->streams.lf_period_s); }
   /// The longest integration time of the streams' current frames (s).
   double longest_integration() const;
 

@@ -18,6 +18,7 @@
 #include "mavtrack/tracker/ground_plane.hpp"
 #include "mavtrack/tracker/integration_policy.hpp"
 #include "mavtrack/tracker/kalman_filter.hpp"
+#include "mavtrack/tracker/lf_validation.hpp"
 #include "mavtrack/tracker/measurement_model.hpp"
 #include "mavtrack/tracker/point_window.hpp"
 #include "mavtrack/tracker/prefilter.hpp"
@@ -94,8 +95,7 @@ class Tracker {
   }
   // No ground_z given: the first ground_survey_s of points are held and surveyed for the plane.
   void begin_ground_survey(TimeNs t, const std::optional<Eigen::Vector3d>& mav);
-  void survey(std::span<const Point> chunk);  // holds and surveys the points up to the survey's end
-  void end_ground_survey();                   // fits the plane, then processes the held points
+  void end_ground_survey();  // fits the plane, then processes the held points
   void process_now(std::span<const Point> chunk);
   TimeNs next_event() const;
   /// Runs every frame and validation whose time is at or before t, in time order.
@@ -138,27 +138,20 @@ class Tracker {
   Streams streams_;
   TrackState track_;
   KalmanFilter kf_;
-  TrajectoryValidator validator_;
+  LfValidation lf_;
   FovController fov_;
   Prefilter prefilter_;
   PointWindow window_;
   Acquirer acquirer_;
 
   std::optional<GroundPlane> plane_;
-  std::optional<GroundSurvey> survey_;
-  TimeNs survey_end_ = 0;
-  std::optional<Eigen::Vector3d> survey_mav_;  // the start position: its returns are no ground
-  std::vector<Point> held_;                    // points of the survey, processed after it
+  StartupSurvey survey_;
 
   bool acquiring_ = false;
   TimeNs acq_next_ = 0, acq_start_ = 0;
   std::optional<TimeNs> lock_t_;
 
-  std::vector<StateSample> history_;  // fused states for the LF validator
-  double track_confidence_ = 0.5;
   double yaw_rate_ = 0;
-  int failed_validations_ = 0;
-  TimeNs failing_since_ = 0;
 
   std::vector<Estimate> estimates_;
   std::vector<IntegrationDecision> decisions_;

@@ -31,7 +31,10 @@ struct ValidatorConfig {
   /// A track rejected as oversized by this many validations in a row (lf_period_s apart; windows
   /// that fail for too few points neither count nor break the run, a valid one breaks it) is
   /// demoted: lost, and searched for anew as at an automatic start (Tracker::demote). 0: never.
+  /// True tracks had at most one such verdict in a row over the shipped scenarios, a false one
+  /// ten (docs/TRACKER.md, track states).
   int demote_after = 3;
+  friend bool operator==(const ValidatorConfig&, const ValidatorConfig&) = default;
 };
 
 struct ValidationResult {

@@ -7,6 +7,7 @@
 
 namespace mavtrack {
 
+enum class TrackerMode { adaptive, fixed };
 enum class TrackStatus { tracking, coasting, lost };
 enum class StreamId { hf, mf, lf };
 
