@@ -1,6 +1,11 @@
+find_package(CLI11 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(fmt REQUIRED)
 add_executable(mavtrack main.cpp simulate.cpp track.cpp eval.cpp demo.cpp experiment.cpp options.cpp report.cpp)
-target_link_libraries(mavtrack PRIVATE mavtrack_io CLI11::CLI11 TBB::tbb)
+target_link_libraries(mavtrack PRIVATE mavtrack::io mavtrack::eval mavtrack::sim mavtrack::tracker CLI11::CLI11 TBB::tbb
+                                       fmt::fmt)
 target_compile_definitions(mavtrack PRIVATE MAVTRACK_VERSION="${PROJECT_VERSION}")
 if(MAVTRACK_ROS)
   target_link_libraries(mavtrack PRIVATE mavtrack_ros)  # .bag input/output (MAVTRACK_HAVE_ROS)
 endif()
+install(TARGETS mavtrack)

@@ -10,6 +10,7 @@
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/io/recording.hpp"
 #include "mavtrack/io/track_output.hpp"
+#include "mavtrack/tracker/run_tracker.hpp"
 #ifdef MAVTRACK_HAVE_ROS
 #include "mavtrack/ros/bag_recording.hpp"
 #include "mavtrack/ros/track_bag.hpp"

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "mavtrack/core/error.hpp"
+#include "mavtrack/eval/run.hpp"
 
 namespace mavtrack {
 

@@ -6,12 +6,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "mavtrack/eval/metrics.hpp"
-#include "mavtrack/eval/run.hpp"
 #include "mavtrack/io/tum.hpp"
 #include "mavtrack/tracker/tracker.hpp"
 
 namespace mavtrack {
+
+struct EvalResult;  // eval/run.hpp
 
 std::string_view to_string(TrackStatus s);
 std::string_view to_string(StreamId s);

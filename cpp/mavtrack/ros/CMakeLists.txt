@@ -25,6 +25,9 @@ target_include_directories(mavtrack_ros_bridge PUBLIC ${PROJECT_SOURCE_DIR}/cpp)
 target_include_directories(mavtrack_ros_bridge SYSTEM PUBLIC ${MAVTRACK_ROS_INCLUDE_DIRS})
 target_link_libraries(mavtrack_ros_bridge PUBLIC ${MAVTRACK_ROS_LIBRARIES})
 
+find_package(fmt REQUIRED)
 add_library(mavtrack_ros bag_recording.cpp bag_scan.cpp livox_custom_msg.cpp point_cloud2.cpp track_bag.cpp)
-target_link_libraries(mavtrack_ros PUBLIC mavtrack_io PRIVATE mavtrack_ros_bridge)
+# bag_recording.hpp gives the recording (io) and its ground truth (a sim Trajectory).
+target_link_libraries(mavtrack_ros PUBLIC mavtrack_io mavtrack_sim mavtrack_tracker PRIVATE mavtrack_ros_bridge fmt::fmt)
 target_compile_definitions(mavtrack_ros PUBLIC MAVTRACK_HAVE_ROS)
+add_library(mavtrack::ros ALIAS mavtrack_ros)
