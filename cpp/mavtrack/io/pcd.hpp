@@ -58,7 +58,6 @@ class PcdReader : public PointSource {
  private:
   bool read_point(Point& p);
   void decompress();
-  double field_value(const unsigned char* rec, const Field& f) const;
 
   std::filesystem::path path_;
   std::ifstream in_;

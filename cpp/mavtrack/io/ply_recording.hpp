@@ -83,8 +83,6 @@ class PlyRecordingReader : public PointSource {
   const PlyRecordingInfo& info() const { return info_; }
   /// Points declared in the header.
   std::uint64_t point_count() const { return count_; }
-  /// Points delivered so far.
-  std::uint64_t points_read() const { return index_; }
 
   /// One scalar property of the point element.
   struct Property {

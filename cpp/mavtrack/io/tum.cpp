@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <sstream>
 
 #include "mavtrack/core/error.hpp"
 
@@ -22,24 +21,6 @@ void TumWriter::write(const TumPose& pose) {
 void TumWriter::comment(const std::string& text) {
   out_ << "# " << text << "\n";
   out_.flush();
-}
-
-std::vector<TumPose> read_tum(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot open", path.string()));
-  std::vector<TumPose> poses;
-  std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    TumPose p;
-    double qx, qy, qz, qw;
-    if (!(ss >> p.t >> p.p.x() >> p.p.y() >> p.p.z() >> qx >> qy >> qz >> qw))
-      throw InputError(fmt::format("{}:{}: expected 8 numbers 't x y z qx qy qz qw'", path.string(), n));
-    p.q = Eigen::Quaterniond(qw, qx, qy, qz);
-    poses.push_back(p);
-  }
-  return poses;
 }
 
 void write_ground_truth_tum(const Trajectory& truth, double t_begin, double t_end, double rate_hz,

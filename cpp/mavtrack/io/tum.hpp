@@ -32,9 +32,6 @@ class TumWriter {
   std::ofstream out_;
 };
 
-/// Reads a TUM file; throws InputError naming the file and line on malformed input.
-std::vector<TumPose> read_tum(const std::filesystem::path& path);
-
 /// Writes the ground truth sampled at `rate_hz` over [t_begin, t_end] seconds, heading as the
 /// orientation; times where the truth is unavailable (gaps in the source data) are left out.
 void write_ground_truth_tum(const Trajectory& truth, double t_begin, double t_end, double rate_hz,

@@ -57,8 +57,6 @@ class YamlReader {
   /// null -> none, else a number.
   std::optional<double> optional_number(const YAML::Node& n, const std::string& path) const;
 
-  const std::string& source() const { return source_; }
-
  private:
   std::string source_;
 };

@@ -218,7 +218,6 @@ bool BagRecordingReader::next(PointChunk& chunk) {
 const std::string& BagRecordingReader::topic() const { return impl_->topic; }
 const std::string& BagRecordingReader::datatype() const { return impl_->datatype; }
 const BagRecordingInfo& BagRecordingReader::info() const { return impl_->info; }
-std::uint64_t BagRecordingReader::messages_read() const { return impl_->index; }
 
 Recording open_bag_recording(const std::filesystem::path& path, const std::string& topic) {
   auto reader = std::make_unique<BagRecordingReader>(path, topic);

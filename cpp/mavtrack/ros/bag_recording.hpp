@@ -55,7 +55,6 @@ class BagRecordingReader : public PointSource {
   const std::string& topic() const;
   const std::string& datatype() const;
   const BagRecordingInfo& info() const;
-  std::uint64_t messages_read() const;
 
  private:
   struct Impl;

@@ -62,10 +62,6 @@ class ScanPattern {
   /// overshoots its quoted 25.1 deg vertically, and the laser stack of the circular models
   /// pokes slightly out of the quoted ellipse at its left and right ends.
   double overscan_deg() const { return overscan_deg_; }
-  /// Rotation rates of the optical elements, Hz (negative: counter-rotating).
-  const std::vector<double>& rotor_hz() const { return rotor_hz_; }
-  /// Power-on phases of the optical elements, radians (set by the seed).
-  const std::vector<double>& rotor_phase() const { return phase_; }
 
  private:
   struct FastTerm {

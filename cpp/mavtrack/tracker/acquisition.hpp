@@ -55,7 +55,6 @@ class Acquirer {
   std::optional<AcquisitionLock> step(std::span<const WorldPoint> points, TimeNs t_end,
                                       const Eigen::Vector3d& sensor_origin, const DensityModel& density);
   void clear() { candidates_.clear(); }
-  std::size_t candidates() const { return candidates_.size(); }
 
  private:
   struct Cluster {

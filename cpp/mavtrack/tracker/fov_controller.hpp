@@ -36,15 +36,11 @@ class FovController {
 
   /// Azimuth (radians, sensor frame) of a world point for the robot yaw `robot_yaw`.
   double azimuth(const Eigen::Vector3d& world, double robot_yaw) const;
-  /// Largest |azimuth| the controller aims to keep the MAV within (half FoV minus margin), rad.
-  double allowed_azimuth() const { return allowed_; }
   /// Forgets the previous command (the next call starts from rest).
   void reset() {
     last_t_.reset();
     last_u_ = 0;
   }
-
-  const FovControllerConfig& config() const { return config_; }
 
  private:
   FovControllerConfig config_;

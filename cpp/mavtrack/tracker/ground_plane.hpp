@@ -21,7 +21,6 @@ struct GroundPlane {
   double at(double x, double y) const { return height + slope_x * (x - x0) + slope_y * (y - y0); }
   /// Angle between the plane's normal and the world's z axis (degrees).
   double tilt_deg() const;
-  bool horizontal() const { return slope_x == 0 && slope_y == 0; }
 };
 
 struct GroundSurveyConfig {

@@ -16,7 +16,6 @@ class HermiteSpline {
   HermiteSpline(std::vector<double> t, std::vector<Eigen::Vector3d> p, std::vector<Eigen::Vector3d> v);
 
   bool empty() const { return t_.empty(); }
-  std::size_t knots() const { return t_.size(); }
   double start() const { return t_.front(); }
   double end() const { return t_.back(); }
 

@@ -41,7 +41,8 @@ struct ValidatorConfig {
   double voxel_size = 0.1;
   double corridor_margin = 0.25;  ///< observed points within target half-size + margin of the path count
   /// Verdict threshold: the middle of the gap between the IoU of mistaken tracks and of real
-  /// Tello flights in the ROC (tests/tracker/validator_test.cpp, docs/tracker-validation.md).
+  /// Tello flights in the ROC (tests/tracker/validator_test.cpp; docs/TRACKER.md,
+  /// "Choice of the defaults (measured)").
   double iou_threshold = 0.25;
   double dimension_tolerance = 2.0;  ///< observed cross-track extent may exceed the target's by this factor
   int min_states = 5;
@@ -82,8 +83,6 @@ class TrajectoryValidator {
   /// `sensor_origin` is the sensor position (world) used for distances in the density model.
   ValidationResult validate(std::span<const StateSample> states, std::span<const WorldPoint> points,
                             const Eigen::Vector3d& sensor_origin) const;
-
-  const ValidatorConfig& config() const { return config_; }
 
  private:
   ValidatorConfig config_;
