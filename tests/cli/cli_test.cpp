@@ -1,7 +1,6 @@
 // End-to-end tests of the mavtrack command line: exit codes, error messages, output files.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -12,6 +11,8 @@
 #include <string>
 
 #include "../cli_run.hpp"
+#include "support/files.hpp"
+#include "support/flight.hpp"
 
 namespace fs = std::filesystem;
 
@@ -19,39 +20,13 @@ namespace {
 
 using cli_run::Result;
 using cli_run::run;
+using mavtrack::test::lines;
+using mavtrack::test::slurp;
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::vector<std::string> lines(const fs::path& p) {
-  std::vector<std::string> out;
-  std::ifstream in(p);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
-}
-
-class Cli : public ::testing::Test {
+class Cli : public mavtrack::test::TempDirTest<> {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("mavtrack_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    // A short Horizon flight: a Tello on a line 3 -> 6 m.
-    std::ofstream(dir_ / "short.yaml") << R"(seed: 5
-duration: 4
-sensor: {model: horizon, position: [0, 0, 0.5], rpy: [0, 5, 0]}
-scene: {ground_z: 0.0}
-target: {model: tello, reflectivity: 0.1}
-trajectory: {type: line, from: [3, 0, 1.0], to: [6, 0.5, 1.2], speed: 1.0}
-)";
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  // A short Horizon flight: a Tello on a line 3 -> 6 m.
+  void SetUp() override { std::ofstream(dir_ / "short.yaml") << mavtrack::test::short_flight_yaml(); }
 };
 
 }  // namespace
@@ -82,7 +57,7 @@ TEST_F(Cli, BadInputNamesTheFileAndExitsWithTwo) {
 TEST_F(Cli, EvalWritesTheMetricsContract) {
   const Result r = run("eval " + (dir_ / "short.yaml").string() + " --json " + (dir_ / "m.json").string());
   ASSERT_EQ(r.code, 0) << r.output;
-  const auto j = nlohmann::json::parse(read_file(dir_ / "m.json"));
+  const auto j = nlohmann::json::parse(slurp(dir_ / "m.json"));
   for (const char* key : {"ate_rmse_m", "max_error_m", "persistence", "track_losses", "validated_fraction",
                           "gt_duration_s", "points_processed", "processing_s"})
     EXPECT_TRUE(j.contains(key)) << key;
@@ -96,7 +71,7 @@ TEST_F(Cli, EvalSeedIsAnotherDrawOfTheSameFlightAndTheReturnBoundIsReported) {
   const auto eval = [&](const std::string& extra, const std::string& name) {
     const Result r = run("eval " + (dir_ / "short.yaml").string() + extra + " --json " + (dir_ / name).string());
     EXPECT_EQ(r.code, 0) << r.output;
-    return nlohmann::json::parse(read_file(dir_ / name));
+    return nlohmann::json::parse(slurp(dir_ / name));
   };
   const auto base = eval("", "a.json"), same = eval(" --seed 5", "b.json"), other = eval(" --seed 6", "c.json");
   // The file's own seed reproduces the run; another seed draws other pattern phases and noise.
@@ -133,7 +108,7 @@ TEST_F(Cli, SimulateThenTrackMatchesTheInMemoryEvaluation) {
   EXPECT_GE(sa.size(), a.size());
   EXPECT_EQ(sa, sb);
   EXPECT_NE(sa, a);
-  const auto summary_tracked = nlohmann::json::parse(read_file(trk / "summary.json"));
+  const auto summary_tracked = nlohmann::json::parse(slurp(trk / "summary.json"));
   EXPECT_EQ(static_cast<long>(sa.size()),
             summary_tracked["estimates"].get<long>() - summary_tracked["smoothed_lost_estimates"].get<long>());
   const fs::path plain = dir_ / "plain";
@@ -147,7 +122,7 @@ TEST_F(Cli, SimulateThenTrackMatchesTheInMemoryEvaluation) {
   // Every estimate and validation, to the digit.
   EXPECT_EQ(csv, lines(ev / "estimates.csv"));
   EXPECT_EQ(lines(trk / "validations.csv"), lines(ev / "validations.csv"));
-  const auto summary = nlohmann::json::parse(read_file(trk / "summary.json"));
+  const auto summary = nlohmann::json::parse(slurp(trk / "summary.json"));
   EXPECT_EQ(summary["points_processed"].get<long>(), 4 * 240000);
   EXPECT_EQ(summary["error"].get<std::string>(), "");
   // The ground plane fitted to the scene (simulated at z = 0), reported; --ground-z gives it.
@@ -158,7 +133,7 @@ TEST_F(Cli, SimulateThenTrackMatchesTheInMemoryEvaluation) {
   const fs::path given = dir_ / "given";
   r = run("track " + (sim / "recording.ply").string() + " --init 3,0,1 --ground-z 0 --out " + given.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  const auto given_summary = nlohmann::json::parse(read_file(given / "summary.json"));
+  const auto given_summary = nlohmann::json::parse(slurp(given / "summary.json"));
   EXPECT_EQ(given_summary["ground"]["source"], "given");
   EXPECT_EQ(given_summary["ground"]["height_m"].get<double>(), 0.0);
   r = run("track " + (sim / "recording.ply").string() + " --init 3,0,1 --ground-z nan --out " + given.string());
@@ -181,7 +156,7 @@ TEST_F(Cli, TruncatedRecordingKeepsEverythingTrackedBeforeTheError) {
   std::istringstream(tum.back()) >> last_t;
   EXPECT_GT(last_t, 1.5);
   EXPECT_LT(last_t, 2.5);
-  const auto summary = nlohmann::json::parse(read_file(trk / "summary.json"));
+  const auto summary = nlohmann::json::parse(slurp(trk / "summary.json"));
   EXPECT_NE(summary["error"].get<std::string>(), "");
 }
 
@@ -190,7 +165,7 @@ TEST_F(Cli, TrackWithAutomaticStartFindsTheMav) {
   ASSERT_EQ(run("simulate " + (dir_ / "short.yaml").string() + " --out " + sim.string()).code, 0);
   const Result r = run("track " + (sim / "recording.ply").string() + " --init auto --out " + trk.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  const auto summary = nlohmann::json::parse(read_file(trk / "summary.json"));
+  const auto summary = nlohmann::json::parse(slurp(trk / "summary.json"));
   EXPECT_EQ(summary["init"].get<std::string>(), "auto");
   // The static scene is learned for 1 s first; the Tello flies at 1 m/s from the start.
   const double lock = summary["first_lock_s"].get<double>();
@@ -226,7 +201,7 @@ TEST_F(Cli, PatternsExperimentTakesAScanTable) {
   const std::vector<std::string> rev = lines(dir_ / "out" / "revisit.csv");
   ASSERT_EQ(rev.size(), 3u);  // header, 0.5 deg, 1 deg
   EXPECT_EQ(rev[1].rfind("mid40,0.5,", 0), 0u) << rev[1];
-  const nlohmann::json j = nlohmann::json::parse(read_file(dir_ / "out" / "patterns.json"));
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir_ / "out" / "patterns.json"));
   EXPECT_NE(j["source"].get<std::string>().find("scan.csv"), std::string::npos);
   ASSERT_EQ(j["sensors"].size(), 1u);
 
@@ -244,7 +219,7 @@ TEST_F(Cli, PatternsExperimentTakesAScanTable) {
   const Result e = run("eval " + (dir_ / "short.yaml").string() + " --pattern " + (dir_ / "scan.csv").string() +
                        " --json " + (dir_ / "e.json").string());
   ASSERT_EQ(e.code, 0) << e.output;
-  EXPECT_EQ(nlohmann::json::parse(read_file(dir_ / "e.json"))["returns_on_mav"].get<long>(), 0);
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "e.json"))["returns_on_mav"].get<long>(), 0);
   const Result eb = run("eval " + (dir_ / "short.yaml").string() + " --pattern " + (dir_ / "bad.csv").string() +
                         " --json " + (dir_ / "e2.json").string());
   EXPECT_EQ(eb.code, 2);

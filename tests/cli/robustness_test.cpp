@@ -5,14 +5,15 @@
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -23,7 +24,6 @@
 #include <span>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "mavtrack/core/error.hpp"
@@ -33,6 +33,7 @@
 #include "mavtrack/io/trajectory_csv.hpp"
 
 #include "../cli_run.hpp"
+#include "support/files.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::AllOf;
@@ -42,20 +43,8 @@ namespace {
 
 using cli_run::Result;
 using cli_run::run;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::vector<std::string> lines(const fs::path& p) {
-  std::vector<std::string> out;
-  std::ifstream in(p);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
-}
+using mavtrack::test::lines;
+using mavtrack::test::slurp;
 
 // One row of estimates.csv (t, x, y, z, ..., status).
 struct Row {
@@ -203,8 +192,36 @@ TEST_F(Robustness, TruncatedPlyKeepsEveryEstimateBeforeTheCut) {
   EXPECT_GT(check_tum(dir_ / "out"), 10u);
 }
 
+// Deterministic: estimates.csv is a pipe of one page that the test stops reading after the first
+// estimates. The track's output is longer, so the process blocks writing it, mid-recording and with
+// its handler installed (it writes estimates only once tracking), until the signal is sent.
 TEST_F(Robustness, SigtermDuringTrackLeavesCompleteOutputs) {
   const fs::path out = dir_ / "out", log = dir_ / "log.txt";
+  fs::create_directories(out);
+  ASSERT_EQ(::mkfifo((out / "estimates.csv").c_str(), 0644), 0);
+  const int pipe_fd = ::open((out / "estimates.csv").c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  ASSERT_GE(pipe_fd, 0);
+  // The process cannot finish before the test has read all but `capacity` bytes of its output.
+  const int capacity = ::fcntl(pipe_fd, F_SETPIPE_SZ, 4096);
+  ASSERT_GT(capacity, 0);
+  ASSERT_GT(fs::file_size(root_ / "full" / "estimates.csv"), static_cast<std::uintmax_t>(capacity) + 2048);
+  ASSERT_EQ(::fcntl(pipe_fd, F_SETFL, 0), 0);  // blocking reads from here on
+  std::string csv;
+  // Appends what the pipe delivers to `csv` until it holds `n` lines or the writer is gone (a
+  // minute without output: the process is stuck, the checks below fail).
+  const auto read_lines = [&](std::size_t n) {
+    while (static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')) < n) {
+      pollfd p{pipe_fd, POLLIN, 0};
+      const int ready = ::poll(&p, 1, 60'000);
+      if (ready == 0) return;
+      if (ready < 0) continue;  // EINTR
+      std::array<char, 256> buf;
+      const ssize_t got = ::read(pipe_fd, buf.data(), buf.size());
+      if (got <= 0) return;  // end of the output
+      csv.append(buf.data(), static_cast<std::size_t>(got));
+    }
+  };
+
   std::vector<std::string> args = {MAVTRACK_CLI, "track", recording().string(), "--init",
                                    "3,0,1",      "--out", out.string()};
   std::vector<char*> argv;
@@ -218,21 +235,20 @@ TEST_F(Robustness, SigtermDuringTrackLeavesCompleteOutputs) {
   ASSERT_EQ(posix_spawn(&pid, MAVTRACK_CLI, &fa, nullptr, argv.data(), environ), 0);
   posix_spawn_file_actions_destroy(&fa);
 
-  // Once estimates are being written the handler is installed: stop it there, then terminate.
+  // The header and four estimates: the track is under way, then held by the full pipe.
+  read_lines(5);
+  ASSERT_GE(std::count(csv.begin(), csv.end(), '\n'), 5) << slurp(log);
+  ::kill(pid, SIGTERM);
+  read_lines(std::numeric_limits<std::size_t>::max());
+  ::close(pipe_fd);
   int status = 0;
-  bool exited = false;
-  for (int i = 0; i < 200000 && !exited; ++i) {
-    if (lines(out / "estimates.csv").size() >= 4) break;
-    exited = waitpid(pid, &status, WNOHANG) == pid;
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
-  }
-  if (!exited) {
-    ::kill(pid, SIGTERM);
-    ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  }
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  // What went through the pipe, as the file the rest of the checks read.
+  fs::remove(out / "estimates.csv");
+  std::ofstream(out / "estimates.csv", std::ios::binary) << csv;
+
   ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
   const nlohmann::json summary = nlohmann::json::parse(slurp(out / "summary.json"));
-  if (WEXITSTATUS(status) == 0) GTEST_SKIP() << "the track finished before the signal arrived";
   EXPECT_EQ(WEXITSTATUS(status), 2) << slurp(log);
   EXPECT_THAT(slurp(log), HasSubstr("interrupted"));
   EXPECT_TRUE(summary["interrupted"].get<bool>());

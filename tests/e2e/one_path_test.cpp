@@ -3,7 +3,6 @@
 // how they are cut into chunks or messages. Every shipped scenario (the real-flight replays in
 // their three draws where the reference data is present), over its first kSeconds.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <random>
@@ -13,6 +12,7 @@
 #include "mavtrack/io/recording.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/sim/simulator.hpp"
+#include "support/files.hpp"
 #include "support/output_digest.hpp"
 
 namespace mavtrack {
@@ -108,8 +108,8 @@ std::vector<Estimate> track(PointSource& source, const TrackerConfig& config, co
 }
 
 TEST(OnePath, EvalGivesWhatSimulateThenTrackGive) {
-  const fs::path dir = fs::temp_directory_path() / ("mavtrack_one_path_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const test::TempDir tmp;
+  const fs::path& dir = tmp.path();
   const std::vector<Case> cases = shipped_cases();
   ASSERT_GE(cases.size(), 15u);
   for (const Case& c : cases) {
@@ -132,7 +132,6 @@ TEST(OnePath, EvalGivesWhatSimulateThenTrackGive) {
     ASSERT_GT(ref.estimates.size(), 20u) << label(c);
     EXPECT_TRUE(same(tracked, ref.estimates)) << label(c);
   }
-  fs::remove_all(dir);
 }
 
 TEST(OnePath, ChunkingChangesNothing) {

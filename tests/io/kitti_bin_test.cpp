@@ -10,6 +10,7 @@
 
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/io/recording.hpp"
+#include "support/files.hpp"
 
 using namespace mavtrack;
 using ::testing::HasSubstr;
@@ -17,7 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path temp_file(const std::string& name) { return fs::temp_directory_path() / ("mavtrack_kitti_" + name); }
+using test::temp_file;
 
 std::vector<Point> some_points(int n) {
   std::vector<Point> pts(static_cast<std::size_t>(n));

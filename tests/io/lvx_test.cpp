@@ -12,6 +12,8 @@
 
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/io/recording.hpp"
+#include "support/files.hpp"
+#include "support/points.hpp"
 
 using namespace mavtrack;
 using ::testing::HasSubstr;
@@ -19,9 +21,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path temp_file(const std::string& name) { return fs::temp_directory_path() / ("mavtrack_lvx_" + name); }
-
-void write_bytes(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+using test::read_all;
+using test::temp_file;
+using test::write_bytes;
 
 template <typename T>
 void append(std::string& s, T v) {
@@ -101,18 +103,6 @@ std::string cart(std::int32_t x, std::int32_t y, std::int32_t z, std::uint8_t r,
   append(s, r);
   if (tag >= 0) append(s, static_cast<std::uint8_t>(tag));
   return s;
-}
-
-std::vector<Point> read_all(PointSource& src, std::string* error = nullptr) {
-  std::vector<Point> out;
-  PointChunk c;
-  try {
-    while (src.next(c)) out.insert(out.end(), c.points.begin(), c.points.end());
-  } catch (const InputError& e) {
-    if (!error) throw;
-    *error = e.what();
-  }
-  return out;
 }
 
 std::vector<Point> read_file(const fs::path& p, std::string* error = nullptr, const std::string& device = "") {

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -14,6 +13,8 @@
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/io/recording.hpp"
 #include "mavtrack/sim/simulator.hpp"
+#include "support/files.hpp"
+#include "support/points.hpp"
 
 using namespace mavtrack;
 using ::testing::HasSubstr;
@@ -21,12 +22,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Per process: ctest runs the parameterised round trips in parallel processes.
-fs::path temp_file(const std::string& name) {
-  return fs::temp_directory_path() / ("mavtrack_pcd_" + std::to_string(::getpid()) + "_" + name);
-}
-
-void write_bytes(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+// Per process (test::temp_file): ctest runs the parameterised round trips in parallel processes.
+using test::read_all;
+using test::temp_file;
+using test::write_bytes;
 
 std::vector<Point> simulated_points() {
   Scenario sc;
@@ -38,23 +37,7 @@ std::vector<Point> simulated_points() {
   sc.scene.boxes.push_back({Eigen::Vector3d(6, 0, 1.5), Eigen::Vector3d(0.3, 8, 3), 0, 0.5});
   sc.target.shape = make_tello_shape(0.1);
   sc.target.trajectory = make_line(Eigen::Vector3d(3, 0, 1.2), Eigen::Vector3d(4, 0, 1.2), 1.0, 0.0);
-  Simulator sim(sc);
-  std::vector<Point> out;
-  PointChunk c;
-  while (sim.next(c)) out.insert(out.end(), c.points.begin(), c.points.end());
-  return out;
-}
-
-std::vector<Point> read_all(PcdReader& r, std::string* error = nullptr) {
-  std::vector<Point> out;
-  PointChunk c;
-  try {
-    while (r.next(c)) out.insert(out.end(), c.points.begin(), c.points.end());
-  } catch (const InputError& e) {
-    if (!error) throw;
-    *error = e.what();
-  }
-  return out;
+  return test::simulate_all(sc);
 }
 
 std::vector<Point> read_file(const fs::path& p, std::string* error = nullptr) {

@@ -10,6 +10,8 @@
 
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/sim/simulator.hpp"
+#include "support/files.hpp"
+#include "support/points.hpp"
 
 using namespace mavtrack;
 using ::testing::AllOf;
@@ -18,7 +20,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path temp_file(const std::string& name) { return fs::temp_directory_path() / ("mavtrack_io_" + name); }
+using test::read_all;
+using test::temp_file;
+using test::write_bytes;
 
 Scenario short_scenario() {
   Scenario sc;
@@ -33,22 +37,6 @@ Scenario short_scenario() {
   sc.target.trajectory = make_line(Eigen::Vector3d(3, 0, 1.2), Eigen::Vector3d(4, 0, 1.2), 1.0, 0.0);
   return sc;
 }
-
-std::vector<Point> read_all(PlyRecordingReader& r) {
-  std::vector<Point> out;
-  PointChunk c;
-  while (r.next(c)) out.insert(out.end(), c.points.begin(), c.points.end());
-  return out;
-}
-
-std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_bytes(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
 
 std::string error_reading(const fs::path& p, std::vector<Point>* got = nullptr) {
   try {
@@ -92,7 +80,7 @@ TEST(PlyRecording, SimulatorRoundTripIsBitExact) {
   std::size_t returns = 0;
   for (const Point& p : written) returns += !p.is_no_return();
   EXPECT_GT(returns, 1000u);
-  EXPECT_EQ(fs::file_size(path), read_bytes(path).find("end_header\n") + 11 + 26 * written.size());
+  EXPECT_EQ(fs::file_size(path), test::slurp(path).find("end_header\n") + 11 + 26 * written.size());
 
   PlyRecordingReader r(path, 333);
   EXPECT_EQ(r.point_count(), written.size());
@@ -155,7 +143,7 @@ TEST(PlyRecording, HeaderIsStandardPly) {
     std::vector<Point> pts(3);
     w.write(pts);
   }
-  const std::string s = read_bytes(path);
+  const std::string s = test::slurp(path);
   const std::string header = s.substr(0, s.find("end_header\n") + 11);
   EXPECT_THAT(
       header,
@@ -202,7 +190,7 @@ TEST(PlyRecording, TruncatedFileThrowsAfterCompletePoints) {
     PlyRecordingWriter w(path, {});
     w.write(std::span<const Point>(pts));
   }
-  const std::string bytes = read_bytes(path);
+  const std::string bytes = test::slurp(path);
   const std::size_t data = bytes.find("end_header\n") + 11;
   // Cut inside point 40 (10 bytes of it remain).
   write_bytes(path, bytes.substr(0, data + 40 * 26 + 10));
@@ -319,8 +307,8 @@ TEST(PlyRecording, SameSeedGivesIdenticalFile) {
   record(7, a);
   record(7, b);
   record(8, c);
-  EXPECT_EQ(read_bytes(a), read_bytes(b));
-  EXPECT_NE(read_bytes(a), read_bytes(c));
+  EXPECT_EQ(test::slurp(a), test::slurp(b));
+  EXPECT_NE(test::slurp(a), test::slurp(c));
   fs::remove(a);
   fs::remove(b);
   fs::remove(c);

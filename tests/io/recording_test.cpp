@@ -4,7 +4,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -20,6 +19,9 @@
 #include "mavtrack/io/ply_recording.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/sim/simulator.hpp"
+#include "support/files.hpp"
+#include "support/flight.hpp"
+#include "support/points.hpp"
 
 #include "../cli_run.hpp"
 
@@ -29,19 +31,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-class RecordingTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("mavtrack_recording_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+class RecordingTest : public test::TempDirTest<> {};
 
-void write_bytes(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+using test::write_bytes;
 
 std::vector<Point> three_points() {
   std::vector<Point> pts(3);
@@ -199,18 +191,9 @@ TEST_F(RecordingTest, AsciiPlyRoundTripIsBitExact) {
 // its outputs; the track follows the simulator's ground truth.
 TEST_F(RecordingTest, CliTracksPcdAndLvxRecordings) {
   // The command-line tests' short Horizon flight: a Tello on a line 3 -> 6 m.
-  std::ofstream(dir_ / "short.yaml") << R"(seed: 5
-duration: 1.5
-sensor: {model: horizon, position: [0, 0, 0.5], rpy: [0, 5, 0]}
-scene: {ground_z: 0.0}
-target: {model: tello, reflectivity: 0.1}
-trajectory: {type: line, from: [3, 0, 1.0], to: [6, 0.5, 1.2], speed: 1.0}
-)";
+  std::ofstream(dir_ / "short.yaml") << test::short_flight_yaml(1.5);
   const Scenario sc = load_scenario(dir_ / "short.yaml");
-  Simulator sim(sc);
-  std::vector<Point> pts;
-  PointChunk c;
-  while (sim.next(c)) pts.insert(pts.end(), c.points.begin(), c.points.end());
+  const std::vector<Point> pts = test::simulate_all(sc);
   PcdInfo pinfo;
   pinfo.sensor = SensorModel::horizon;
   pinfo.sensor_pose = sc.sensor.pose;

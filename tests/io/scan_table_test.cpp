@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -15,6 +14,7 @@
 #include "mavtrack/core/pose.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/sim/simulator.hpp"
+#include "support/files.hpp"
 
 using namespace mavtrack;
 using ::testing::AllOf;
@@ -94,7 +94,8 @@ TEST(ScanTable, RejectsBadTablesNamingFileAndLine) {
 // A scenario whose sensor is driven by a table (relative to the scenario's folder): the simulated
 // points lie along the table's directions shot for shot, at the model's point rate, wrapping.
 TEST(ScanTable, DrivesTheSimulatorFromAScenario) {
-  const fs::path dir = fs::temp_directory_path() / fmt::format("mavtrack_scan_table_{}", ::getpid());
+  const test::TempDir tmp;
+  const fs::path& dir = tmp.path();
   fs::create_directories(dir / "tables");
   const std::vector<Shot> shots = make_shots();
   std::ofstream(dir / "tables" / "small.csv") << table_text(shots);
@@ -125,10 +126,7 @@ trajectory: {type: line, from: [20, 0, 1], to: [21, 0, 1], speed: 1}
 
   // A bad table is reported at the scenario key, with the table's own file and line.
   std::ofstream(dir / "tables" / "bad.csv") << "Time/s,Azimuth/deg,Zenith/deg\n1,0,90\n2,0,200\n";
-  std::ifstream in(dir / "scenario.yaml");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string bad = text.str();
+  std::string bad = test::slurp(dir / "scenario.yaml");
   bad.replace(bad.find("small.csv"), 9, "bad.csv");
   try {
     parse_scenario(bad, dir, "scenario.yaml");
@@ -139,5 +137,4 @@ trajectory: {type: line, from: [20, 0, 1], to: [21, 0, 1], speed: 1}
   }
   bad.replace(bad.find("bad.csv"), 7, "missing.csv");
   EXPECT_THROW(parse_scenario(bad, dir, "scenario.yaml"), InputError);
-  fs::remove_all(dir);
 }

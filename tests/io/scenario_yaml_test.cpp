@@ -8,6 +8,7 @@
 #include <string>
 
 #include "mavtrack/core/error.hpp"
+#include "support/files.hpp"
 
 using namespace mavtrack;
 using ::testing::AllOf;
@@ -132,7 +133,8 @@ TEST(ScenarioYaml, OtherTrajectoryTypes) {
 }
 
 TEST(ScenarioYaml, CsvTrajectoryRelativeToScenarioFile) {
-  const fs::path dir = fs::temp_directory_path() / "mavtrack_io_csv_scn";
+  const test::TempDir tmp;
+  const fs::path& dir = tmp.path();
   fs::create_directories(dir / "traj");
   {
     std::ofstream f(dir / "traj" / "f.csv");
@@ -148,7 +150,6 @@ TEST(ScenarioYaml, CsvTrajectoryRelativeToScenarioFile) {
   EXPECT_NEAR(sc.duration, 5.0, 1e-6);  // the CSV's span
   EXPECT_TRUE(sc.target.trajectory.position(0).isApprox(Eigen::Vector3d(1, 2, 1.5), 1e-3));
   EXPECT_TRUE(sc.target.trajectory.position(5).isApprox(Eigen::Vector3d(2, 2, 1.5), 1e-3));
-  fs::remove_all(dir);
 }
 
 TEST(ScenarioYaml, RejectsUnknownKey) {
@@ -235,12 +236,11 @@ TEST(ScenarioYaml, RejectsMissingFile) {
 }
 
 TEST(ScenarioYaml, ReportsCsvErrorsWithBothFiles) {
-  const fs::path dir = fs::temp_directory_path() / "mavtrack_io_badcsv";
-  fs::create_directories(dir);
+  const test::TempDir tmp;
+  const fs::path& dir = tmp.path();
   std::ofstream(dir / "bad.csv") << "t,x,y,z\n0,1,2,3\n0.01,1,oops,3\n";
   const std::string e =
       error_of("sensor: {model: avia}\ntarget: {model: tello}\ntrajectory: {type: csv, file: bad.csv}\n", dir);
   EXPECT_THAT(e,
               AllOf(HasSubstr("test.yaml:3"), HasSubstr("trajectory.file"), HasSubstr("bad.csv:3"), HasSubstr("oops")));
-  fs::remove_all(dir);
 }

@@ -2,7 +2,6 @@
 // in-memory simulation, topic selection and damaged files.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -15,6 +14,9 @@
 #include "mavtrack/ros/point_cloud2.hpp"
 #include "mavtrack/ros/track_bag.hpp"
 #include "mavtrack/sim/simulator.hpp"
+#include "support/files.hpp"
+#include "support/flight.hpp"
+#include "support/points.hpp"
 
 using namespace mavtrack;
 namespace fs = std::filesystem;
@@ -22,50 +24,12 @@ using ::testing::HasSubstr;
 
 namespace {
 
-// A short Horizon flight: a Tello on a line 3 -> 5 m (the CLI test's scenario, 2 s).
-Scenario short_flight(double duration = 2.0) {
-  return parse_scenario(R"(seed: 5
-duration: )" + std::to_string(duration) +
-                            R"(
-sensor: {model: horizon, position: [0, 0, 0.5], rpy: [0, 5, 0]}
-scene: {ground_z: 0.0}
-target: {model: tello, reflectivity: 0.1}
-trajectory: {type: line, from: [3, 0, 1.0], to: [6, 0.5, 1.2], speed: 1.0}
-)",
-                        ".", "short.yaml");
-}
+// The command-line tests' short Horizon flight: a Tello on a line 3 -> 6 m.
+using test::read_all;
+using test::short_flight;
+using test::simulate_all;
 
-std::vector<Point> simulate_all(const Scenario& sc) {
-  Simulator sim(sc);
-  std::vector<Point> all;
-  PointChunk c;
-  while (sim.next(c)) all.insert(all.end(), c.points.begin(), c.points.end());
-  return all;
-}
-
-std::vector<Point> read_all(BagRecordingReader& r, std::size_t* chunks = nullptr) {
-  std::vector<Point> all;
-  PointChunk c;
-  std::size_t n = 0;
-  while (r.next(c)) {
-    all.insert(all.end(), c.points.begin(), c.points.end());
-    ++n;
-  }
-  if (chunks) *chunks = n;
-  return all;
-}
-
-class Bag : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("mavtrack_ros_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+class Bag : public test::TempDirTest<> {};
 
 }  // namespace
 
@@ -95,7 +59,7 @@ TEST_P(BagRoundTrip, IsBitExactWithTimesAndMetadata) {
   ASSERT_TRUE(r.info().sensor_pose);
   EXPECT_NEAR(r.info().sensor_pose->pitch, sc.sensor.pose.pitch, 1e-12);
   std::size_t chunks = 0;
-  const std::vector<Point> back = read_all(r, &chunks);
+  const std::vector<Point> back = read_all(r, nullptr, &chunks);
   EXPECT_EQ(chunks, 10u);
   ASSERT_EQ(back.size(), pts.size());
   EXPECT_TRUE(back == pts);  // every field, times included

@@ -2,7 +2,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -14,6 +13,8 @@
 #include "mavtrack/ros/bridge.hpp"
 
 #include "../cli_run.hpp"
+#include "support/files.hpp"
+#include "support/flight.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -23,29 +24,11 @@ namespace {
 using cli_run::Result;
 using cli_run::run;
 
-std::vector<std::string> lines(const fs::path& p) {
-  std::vector<std::string> out;
-  std::ifstream in(p);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
-}
+using mavtrack::test::lines;
 
-class CliBag : public ::testing::TestWithParam<std::string> {
+class CliBag : public mavtrack::test::TempDirTest<::testing::TestWithParam<std::string>> {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("mavtrack_clibag_" + std::to_string(::getpid()) + "_" + GetParam());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    std::ofstream(dir_ / "short.yaml") << R"(seed: 5
-duration: 4
-sensor: {model: horizon, position: [0, 0, 0.5], rpy: [0, 5, 0]}
-scene: {ground_z: 0.0}
-target: {model: tello, reflectivity: 0.1}
-trajectory: {type: line, from: [3, 0, 1.0], to: [6, 0.5, 1.2], speed: 1.0}
-)";
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  void SetUp() override { std::ofstream(dir_ / "short.yaml") << mavtrack::test::short_flight_yaml(); }
 };
 
 }  // namespace

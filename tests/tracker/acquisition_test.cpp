@@ -7,21 +7,17 @@
 #include "mavtrack/eval/metrics.hpp"
 #include "mavtrack/sim/simulator.hpp"
 #include "mavtrack/tracker/tracker.hpp"
+#include "support/flight.hpp"
 
 namespace mavtrack {
 namespace {
 
 const Eigen::Vector3d kZero = Eigen::Vector3d::Zero();
 
-// A Horizon at the origin, the ground 1 m below it.
+// A Horizon at the origin, the ground 1 m below it, a dark Tello.
 Scenario base_scenario(Trajectory target, double duration, std::uint64_t seed) {
-  Scenario sc;
-  sc.seed = seed;
+  Scenario sc = test::make_scenario(std::move(target), seed, 0.1);
   sc.duration = duration;
-  sc.sensor.model = SensorModel::horizon;
-  sc.scene.ground_z = -1.0;
-  sc.target.shape = make_tello_shape(0.1);
-  sc.target.trajectory = std::move(target);
   return sc;
 }
 

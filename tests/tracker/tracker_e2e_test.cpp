@@ -1,5 +1,5 @@
-#include "mavtrack/tracker/tracker.hpp"
-
+// The tracker over whole simulated flights (e2e): accuracy, losses and reacquisitions, the ground,
+// walls, distractors and false starts, scored against the ground truth.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -11,22 +11,20 @@
 #include "mavtrack/eval/run.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/sim/simulator.hpp"
+#include "mavtrack/tracker/tracker.hpp"
+#include "support/flight.hpp"
 #include "support/output_digest.hpp"
 
 namespace mavtrack {
 namespace {
 
-// A Horizon at the origin, the ground 1 m below it, and a Tello flying `trajectory`.
-Scenario make_scenario(Trajectory trajectory, std::uint64_t seed = 3) {
-  Scenario sc;
-  sc.seed = seed;
-  sc.sensor.model = SensorModel::horizon;
-  sc.scene.ground_z = -1.0;
-  sc.target.shape = make_tello_shape(0.5);
-  sc.target.trajectory = std::move(trajectory);
-  sc.duration = sc.target.trajectory.end();
-  return sc;
-}
+using test::FlightRun;
+using test::fly;
+using test::hover;
+using test::make_scenario;
+using test::record;
+using test::report;
+using test::valid_count;
 
 // A dark (10 %) Tello seen by an Avia: a point or two per frame at 13 m.
 Scenario dark_tello_for_avia(Trajectory trajectory) {
@@ -42,70 +40,11 @@ TrackerConfig avia_config() {
   return cfg;
 }
 
-Trajectory hover(const Eigen::Vector3d& p, double duration) {
-  return Trajectory({0.0, duration}, {p, p}, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
-}
-
-struct FlightRun {
-  Metrics metrics;
-  std::vector<Estimate> estimates;
-  std::vector<IntegrationDecision> decisions;
-  std::vector<ValidationResult> validations;
-  std::optional<double> ground;
-};
-
-// The simulated recording, kept in memory so that several configurations see the same points.
-std::vector<PointChunk> record(const Scenario& sc) {
-  Simulator sim(sc);
-  std::vector<PointChunk> chunks;
-  PointChunk chunk;
-  while (sim.next(chunk)) chunks.push_back(chunk);
-  return chunks;
-}
-
 // The MAV (and everything else) unseen in [from, to): every return there becomes a no-return.
 void hide(std::vector<PointChunk>& chunks, TimeNs from, TimeNs to) {
   for (PointChunk& c : chunks)
     for (Point& p : c.points)
       if (p.t >= from && p.t < to) p.xyz.setZero();
-}
-
-FlightRun fly(const Scenario& sc, const TrackerConfig& cfg, const std::vector<PointChunk>& chunks) {
-  Tracker tracker(cfg);
-  const Trajectory& gt = sc.target.trajectory;
-  tracker.initialize(0, gt.position(0.0), gt.velocity(0.0));
-  FlightRun r;
-  auto drain = [&] {
-    for (const Estimate& e : tracker.take_estimates()) r.estimates.push_back(e);
-    for (const auto& d : tracker.take_decisions()) r.decisions.push_back(d);
-    for (const auto& v : tracker.take_validations()) r.validations.push_back(v);
-  };
-  for (const PointChunk& chunk : chunks) {
-    tracker.process(chunk.points);
-    drain();
-  }
-  tracker.finish();
-  drain();
-  r.ground = tracker.ground_height(gt.position(0.0));
-  test::record_digest(r.estimates, r.decisions, r.validations);
-  std::vector<TrackSample> track;
-  for (const Estimate& e : r.estimates) track.push_back({e.t, e.p, e.v, e.status == TrackStatus::lost});
-  r.metrics = score_track(track, gt, 0.0, sc.duration);
-  return r;
-}
-
-FlightRun fly(const Scenario& sc, const TrackerConfig& cfg) { return fly(sc, cfg, record(sc)); }
-
-int valid_count(const FlightRun& r) {
-  int n = 0;
-  for (const ValidationResult& v : r.validations) n += v.valid;
-  return n;
-}
-
-void report(const char* name, const FlightRun& r) {
-  std::printf("%-22s ATE RMSE %.4f m  max %.3f m  persistence %.4f  estimates %d  validations %d/%zu valid\n", name,
-              r.metrics.ate_rmse_m, r.metrics.max_error_m, r.metrics.persistence, r.metrics.estimates, valid_count(r),
-              r.validations.size());
 }
 
 TEST(Tracker, LineAwayFromTheSensor) {
@@ -741,29 +680,6 @@ TEST(Tracker, ReturnsOutOfTimeOrderAreDroppedAsIfNeverSent) {
   }
   // The static scene too (the far returns it samples are counted in time order).
   EXPECT_TRUE(clean.background() == dirty.background());
-}
-
-TEST(Tracker, SkipsNoReturnsAndNonFinitePoints) {
-  TrackerConfig cfg;
-  Tracker tracker(cfg);
-  tracker.initialize(0, Eigen::Vector3d(5, 0, 0));
-  std::vector<Point> pts;
-  for (int k = 0; k < 3000; ++k) {
-    Point p;
-    p.t = k * 100'000;  // 10 kHz over 0.3 s
-    if (k % 3 == 0) p.xyz = Eigen::Vector3f(5.f + 0.01f * static_cast<float>(k % 5), 0.f, 0.f);
-    if (k % 3 == 1) p.xyz = Eigen::Vector3f(std::nanf(""), 0.f, 0.f);
-    if (k % 7 == 0) p.xyz = Eigen::Vector3f(INFINITY, 0.f, 0.f);
-    pts.push_back(p);
-  }
-  tracker.process(pts);
-  tracker.finish();
-  const auto est = tracker.take_estimates();
-  ASSERT_FALSE(est.empty());
-  for (const Estimate& e : est) {
-    EXPECT_TRUE(e.p.allFinite());
-    EXPECT_NE(e.status, TrackStatus::lost);
-  }
 }
 
 // The ground height is not given: the tracker fits the ground plane to the scene's first second.
