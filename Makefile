@@ -31,14 +31,15 @@ bench: deps
 	cmake --build $(BUILD) -j $(JOBS)
 	bash scripts/run-benchmarks.sh $(BUILD)
 
-# Tests under AddressSanitizer + UndefinedBehaviorSanitizer (clang).
+# Tests under AddressSanitizer + UndefinedBehaviorSanitizer (clang): every test but the long
+# OnePath runs of every shipped scenario (label "long", tests/CMakeLists.txt).
 asan:
 	@bash scripts/install-deps.sh dev
 	CC=clang CXX=clang++ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DMAVTRACK_SANITIZE=ON -DMAVTRACK_WERROR=ON -DMAVTRACK_BENCH=OFF -DMAVTRACK_ROS=OFF $(CMAKE_FLAGS)
 	cmake --build build-asan -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	  ctest --test-dir build-asan --output-on-failure -j $(JOBS) -LE slow
+	  ctest --test-dir build-asan --output-on-failure -j $(JOBS) -LE long
 
 # libFuzzer on every reader (clang 14, ASan+UBSan), FUZZ_SECONDS per target (docs/RELIABILITY.md).
 FUZZ_SECONDS ?= 60

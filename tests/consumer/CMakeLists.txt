@@ -10,7 +10,8 @@ add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE mavtrack::tracker)
 
 # What the package promises: the tracker component brings Eigen and nothing of the other
-# components or their dependencies; an unknown component is an error.
+# components or their dependencies; io brings the components it needs and its dependencies; an
+# unknown component is an error.
 message(STATUS "mavtrack ${mavtrack_VERSION} from ${mavtrack_DIR}")
 foreach(target mavtrack::sim mavtrack::eval mavtrack::io yaml-cpp fmt::fmt nlohmann_json::nlohmann_json)
   if(TARGET ${target})
@@ -20,6 +21,12 @@ endforeach()
 if(NOT TARGET Eigen3::Eigen)
   message(FATAL_ERROR "find_package(mavtrack COMPONENTS tracker) did not find Eigen")
 endif()
+find_package(mavtrack REQUIRED COMPONENTS io)
+foreach(target mavtrack::tracker mavtrack::sim mavtrack::eval mavtrack::io yaml-cpp fmt::fmt nlohmann_json::nlohmann_json)
+  if(NOT TARGET ${target})
+    message(FATAL_ERROR "find_package(mavtrack COMPONENTS io) did not define ${target}")
+  endif()
+endforeach()
 find_package(mavtrack QUIET COMPONENTS tracker no_such_component)
 if(mavtrack_FOUND)
   message(FATAL_ERROR "find_package(mavtrack COMPONENTS no_such_component) succeeded")

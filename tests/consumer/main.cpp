@@ -1,5 +1,6 @@
-// Tracks a synthetic MAV-sized cluster 5 m in front of the sensor for half a second and prints
-// the last estimate (the package test checks it).
+// Tracks a synthetic MAV, returns of a Tello-sized patch 5 m in front of the sensor (1000 a
+// second, in 10 ms chunks) for one second, and prints what it got (the package test checks it).
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -8,26 +9,34 @@
 int main() {
   mavtrack::Tracker tracker(mavtrack::TrackerConfig{});
   tracker.initialize(0, Eigen::Vector3d(5, 0, 0));
-  // 10 kHz of returns on a 10 cm patch facing the sensor, in 10 ms chunks.
   std::vector<mavtrack::Point> chunk;
-  std::size_t estimates = 0;
+  int estimates = 0, measured = 0;
   mavtrack::Estimate last;
-  for (int k = 0; k < 5000; ++k) {
+  const auto take = [&] {
+    for (const mavtrack::Estimate& e : tracker.take_estimates()) {
+      last = e;
+      ++estimates;
+      measured += e.points > 0;
+    }
+  };
+  for (int k = 0; k < 1000; ++k) {
     mavtrack::Point p;
-    p.t = mavtrack::TimeNs{k} * 100'000;
-    p.xyz = Eigen::Vector3f(5.0f, 0.01f * static_cast<float>(k % 11 - 5), 0.01f * static_cast<float>(k % 7 - 3));
-    p.intensity = 50;
+    p.t = mavtrack::TimeNs{k} * 1'000'000;
+    p.xyz = Eigen::Vector3f(5.0f, 0.008f * static_cast<float>(k % 11 - 5), 0.004f * static_cast<float>(k % 7 - 3));
+    p.intensity = 20;
     chunk.push_back(p);
-    if (chunk.size() == 100) {
+    if (chunk.size() == 10) {
       tracker.process(chunk);
       chunk.clear();
-      for (const mavtrack::Estimate& e : tracker.take_estimates()) last = e, ++estimates;
+      take();
     }
   }
   tracker.finish();
-  for (const mavtrack::Estimate& e : tracker.take_estimates()) last = e, ++estimates;
-  const char* status = last.status == mavtrack::TrackStatus::lost ? "lost" : "tracked";
-  std::printf("%zu estimates, last at %.1f s: %s at (%.1f, %.1f, %.1f) m\n", estimates, mavtrack::ns_to_s(last.t),
-              status, last.p.x(), last.p.y(), last.p.z());
-  return estimates > 0 ? 0 : 1;
+  take();
+  // Rounded to decimetres (and -0 printed as 0): the check does not depend on the last digits.
+  const auto dm = [](double x) { return std::round(10 * x) / 10 + 0.0; };
+  std::printf("%d estimates, %d with points, last at %.1f s: %s at (%.1f, %.1f, %.1f) m\n", estimates, measured,
+              mavtrack::ns_to_s(last.t), last.status == mavtrack::TrackStatus::lost ? "lost" : "tracked",
+              dm(last.p.x()), dm(last.p.y()), dm(last.p.z()));
+  return measured > 0 ? 0 : 1;
 }
