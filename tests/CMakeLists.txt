@@ -10,7 +10,7 @@ set(MAVTRACK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Reference 
 
 function(mavtrack_add_gtest name labels)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE mavtrack_io fmt::fmt GTest::gtest_main GTest::gmock)
+  target_link_libraries(${name} PRIVATE mavtrack_io mavtrack_eval fmt::fmt GTest::gtest_main GTest::gmock)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     MAVTRACK_SHARED_DIR="${MAVTRACK_SHARED_DIR}"
@@ -52,7 +52,7 @@ target_link_libraries(cli_test PRIVATE ZLIB::ZLIB)
 # Digests of every shipped scenario's evaluation (scripts/check-identical.sh).
 add_executable(scenario_digest tools/scenario_digest.cpp)
 target_include_directories(scenario_digest PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(scenario_digest PRIVATE mavtrack_io GTest::gtest)
+target_link_libraries(scenario_digest PRIVATE mavtrack_io mavtrack_eval GTest::gtest)
 
 # The installed package, used from outside: installs this build into a temporary prefix, then
 # builds and runs tests/consumer against it (with the link options of this build, so that it

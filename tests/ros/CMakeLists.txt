@@ -2,7 +2,7 @@
 # end-to-end test against a real roscore (own port, stopped by PID, bounded time).
 function(mavtrack_add_ros_gtest name labels)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE mavtrack_ros GTest::gtest_main GTest::gmock)
+  target_link_libraries(${name} PRIVATE mavtrack_ros mavtrack_eval GTest::gtest_main GTest::gmock)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     MAVTRACK_SHARED_DIR="${MAVTRACK_SHARED_DIR}"

@@ -33,10 +33,11 @@ target_sources(mavtrack_io PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DI
   tracker_config_yaml.hpp
   trajectory_csv.hpp
   tum.hpp)
-# track_output.hpp returns nlohmann::json; yaml-cpp and fmt stay inside the library.
+# The headers use the tracker's and the simulator's types and return nlohmann::json; the
+# evaluation's results (metrics_json), yaml-cpp and fmt stay inside the library.
 target_link_libraries(mavtrack_io
-  PUBLIC mavtrack_tracker mavtrack_sim mavtrack_eval nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp fmt::fmt)
+  PUBLIC mavtrack_tracker mavtrack_sim nlohmann_json::nlohmann_json
+  PRIVATE mavtrack_eval yaml-cpp fmt::fmt)
 target_compile_features(mavtrack_io PUBLIC cxx_std_20)
 set_target_properties(mavtrack_io PROPERTIES EXPORT_NAME io)
 add_library(mavtrack::io ALIAS mavtrack_io)
