@@ -1,18 +1,15 @@
-# ROS tests (MAVTRACK_ROS=ON): the bag library's unit tests, the command line with bags and the
-# end-to-end test against a real roscore (own port, stopped by PID, bounded time).
-function(mavtrack_add_ros_gtest name labels)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE mavtrack_ros mavtrack_eval GTest::gtest_main GTest::gmock)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(${name} PRIVATE
-    MAVTRACK_SHARED_DIR="${MAVTRACK_SHARED_DIR}"
-    MAVTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    MAVTRACK_CLI="$<TARGET_FILE:mavtrack>")
-  add_dependencies(${name} mavtrack)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
-endfunction()
-mavtrack_add_ros_gtest(ros_test unit bag_recording_test.cpp messages_test.cpp)
-mavtrack_add_ros_gtest(ros_cli_test e2e cli_bag_test.cpp)
+# ROS tests (MAVTRACK_ROS=ON), label e2e: the bag library's tests, the command line with bags and
+# the end-to-end test against a real roscore (own port, stopped by PID, bounded time).
+file(GLOB ros_test_sources CONFIGURE_DEPENDS *.cpp)
+add_executable(ros_test ${ros_test_sources})
+target_link_libraries(ros_test PRIVATE mavtrack_ros mavtrack_eval GTest::gtest_main GTest::gmock)
+target_include_directories(ros_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(ros_test PRIVATE
+  MAVTRACK_SHARED_DIR="${MAVTRACK_SHARED_DIR}"
+  MAVTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MAVTRACK_CLI="$<TARGET_FILE:mavtrack>")
+add_dependencies(ros_test mavtrack)
+gtest_discover_tests(ros_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e)
 
 # The node against a real roscore on its own port (about 15 s; every process stopped by PID).
 add_test(NAME ros.roscore_node
