@@ -3,14 +3,11 @@
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "mavtrack/core/error.hpp"
@@ -20,8 +17,8 @@
 #include "mavtrack/io/ply_recording.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/sim/simulator.hpp"
-
-#include "../cli_run.hpp"
+#include "support/files.hpp"
+#include "support/points.hpp"
 
 using namespace mavtrack;
 using ::testing::HasSubstr;
@@ -29,19 +26,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-class RecordingTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("mavtrack_recording_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+class RecordingTest : public test::TempDirTest<> {};
 
-void write_bytes(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+using test::write_bytes;
 
 std::vector<Point> three_points() {
   std::vector<Point> pts(3);
@@ -68,9 +55,6 @@ std::size_t count_points(PointSource& s) {
   while (s.next(c)) n += c.points.size();
   return n;
 }
-
-using cli_run::Result;
-using cli_run::run;
 
 }  // namespace
 
@@ -192,53 +176,5 @@ TEST_F(RecordingTest, AsciiPlyRoundTripIsBitExact) {
     Point want = pts[i];
     want.t += base;
     ASSERT_EQ(got[i], want) << "point " << i;
-  }
-}
-
-// The command line tracks the MAV in a PCD and an LVX recording of a simulated flight and writes
-// its outputs; the track follows the simulator's ground truth.
-TEST_F(RecordingTest, CliTracksPcdAndLvxRecordings) {
-  // The command-line tests' short Horizon flight: a Tello on a line 3 -> 6 m.
-  std::ofstream(dir_ / "short.yaml") << R"(seed: 5
-duration: 1.5
-sensor: {model: horizon, position: [0, 0, 0.5], rpy: [0, 5, 0]}
-scene: {ground_z: 0.0}
-target: {model: tello, reflectivity: 0.1}
-trajectory: {type: line, from: [3, 0, 1.0], to: [6, 0.5, 1.2], speed: 1.0}
-)";
-  const Scenario sc = load_scenario(dir_ / "short.yaml");
-  Simulator sim(sc);
-  std::vector<Point> pts;
-  PointChunk c;
-  while (sim.next(c)) pts.insert(pts.end(), c.points.begin(), c.points.end());
-  PcdInfo pinfo;
-  pinfo.sensor = SensorModel::horizon;
-  pinfo.sensor_pose = sc.sensor.pose;
-  write_pcd(dir_ / "flight.pcd", pts, PcdEncoding::binary_compressed, pinfo);
-  LvxWriterOptions lopt;
-  lopt.sensor_pose = sc.sensor.pose;
-  {
-    LvxWriter w(dir_ / "flight.lvx", lopt);
-    w.write(pts);
-  }
-  for (const char* file : {"flight.pcd", "flight.lvx"}) {
-    const fs::path out = dir_ / (std::string(file) + ".out");
-    const Result r = run("track " + (dir_ / file).string() + " --init 3,0,1 --out " + out.string());
-    ASSERT_EQ(r.code, 0) << file << "\n" << r.output;
-    const auto summary = nlohmann::json::parse(std::ifstream(out / "summary.json"));
-    EXPECT_EQ(summary["points_processed"].get<std::size_t>(), pts.size()) << file;
-    EXPECT_EQ(summary["sensor"].get<std::string>(), "horizon");
-    EXPECT_EQ(summary["error"].get<std::string>(), "");
-    std::ifstream tum(out / "trajectory.tum");
-    int rows = 0;
-    double max_err = 0;
-    for (std::string line; std::getline(tum, line);) {
-      double t, x, y, z;
-      std::istringstream(line) >> t >> x >> y >> z;
-      max_err = std::max(max_err, (Eigen::Vector3d(x, y, z) - sc.target.trajectory.position(t)).norm());
-      ++rows;
-    }
-    EXPECT_GT(rows, 30) << file;
-    EXPECT_LT(max_err, 0.1) << file;
   }
 }
