@@ -100,3 +100,8 @@ acquisition:                     # automatic start (--init auto): a moving objec
   min_travel: 0.25               # m ... spanning at least this ...
   max_residual: 0.08             # m ... on a constant-velocity path within this RMS (+ a quarter diagonal)
   max_gap_s: 0.4                 # a candidate unseen this long is dropped
+
+input:                           # checks every point passes before the tracker (docs/RELIABILITY.md, point times)
+  reorder_window_s: 0.01         # points this much out of time order are put back in order; the track lags by this
+  confirm_points: 64             # points that must continue a jump in time before it is believed (fewer: a spike)
+  max_rejected_fraction: 0.001   # more points rejected than this: the run is an error (track exits 2)

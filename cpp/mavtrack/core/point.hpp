@@ -40,6 +40,11 @@ struct Point {
 /// a ROS message 10-100 ms).
 struct PointChunk {
   std::vector<Point> points;
+  /// When the chunk is one message of a driver (a ROS message): the start its header gives
+  /// (CustomMsg timebase, PointCloud2 header.stamp). The input checks judge points that jump in
+  /// time by where the next message starts (tracker/point_guard.hpp). None: a reader's block of
+  /// a recording without messages.
+  std::optional<TimeNs> message_start;
   TimeNs begin() const { return points.empty() ? 0 : points.front().t; }
   TimeNs end() const { return points.empty() ? 0 : points.back().t; }
 };

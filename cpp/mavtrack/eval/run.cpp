@@ -12,7 +12,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void drain(Tracker& tracker, const TrackSink& sink) {
+void drain(GuardedTracker& tracker, const TrackSink& sink) {
   for (const Estimate& e : tracker.take_estimates())
     if (sink.estimate) sink.estimate(e);
   for (const ValidationResult& v : tracker.take_validations())
@@ -33,33 +33,35 @@ RunStats run_tracker(PointSource& source, Tracker& tracker, const TrackSink& sin
   bool first = true;
   TimeNs next_progress = 0;
   const TimeNs progress_step = s_to_ns(sink.progress_period_s);
+  GuardedTracker guarded(tracker, tracker.config().input, start.position);
   while (source.next(chunk)) {
     if (chunk.points.empty()) continue;
-    if (first) {
-      stats.first_t = chunk.begin();
-      next_progress = stats.first_t + progress_step;
-      first = false;
-      if (start.position)
-        tracker.initialize(stats.first_t, *start.position);
-      else
-        tracker.start_search(stats.first_t);
-    }
     if (before_chunk) before_chunk(chunk);
     const auto t0 = std::chrono::steady_clock::now();
-    tracker.process(chunk.points);
+    guarded.process(chunk);
     stats.processing_s += seconds_since(t0);
-    stats.points_processed += static_cast<std::int64_t>(chunk.points.size());
-    stats.last_t = chunk.end();
-    drain(tracker, sink);
-    if (sink.progress && stats.last_t >= next_progress) {
-      sink.progress(stats.last_t);
-      next_progress = stats.last_t + progress_step;
+    drain(guarded, sink);
+    if (!guarded.started()) continue;
+    const TimeNs t = guarded.report().segments.back().last_t;
+    if (first) {
+      next_progress = guarded.report().segments.front().first_t + progress_step;
+      first = false;
+    }
+    if (sink.progress && t >= next_progress) {
+      sink.progress(t);
+      next_progress = t + progress_step;
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
-  tracker.finish();
+  guarded.finish();
   stats.processing_s += seconds_since(t0);
-  drain(tracker, sink);
+  drain(guarded, sink);
+  stats.input = guarded.report();
+  stats.points_processed = stats.input.counts.passed;
+  if (guarded.started()) {
+    stats.first_t = stats.input.segments.front().first_t;
+    stats.last_t = stats.input.segments.back().last_t;
+  }
   stats.total_s = seconds_since(t_start);
   return stats;
 }
@@ -94,7 +96,11 @@ std::vector<TrackSample> track_samples(const std::vector<Estimate>& estimates) {
 EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const EvalOptions& options) {
   EvalResult result;
   Simulator sim(scenario);
-  Tracker tracker(config_for_scenario(scenario, config));
+  TrackerConfig tracker_config = config_for_scenario(scenario, config);
+  // The simulator delivers its points in time order: no reorder window, so that in closed loop
+  // each yaw command comes from every point so far.
+  tracker_config.input.reorder_window_s = 0;
+  Tracker tracker(tracker_config);
   tracker.keep_filter_log();
   const Trajectory& truth = scenario.target.trajectory;
 
@@ -153,7 +159,7 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
 
   result.ground = tracker.ground_plane();
   result.metrics = score_track(track_samples(result.estimates), truth, 0.0, scenario.duration, options.metrics);
-  result.smoothed = tracker.smoothed(result.estimates);
+  result.smoothed = smoothed(tracker, result.estimates, result.stats.input);
   result.smoothed_metrics = score_track(track_samples(result.smoothed), truth, 0.0, scenario.duration, options.metrics);
   result.return_bound = score_returns(returns_on_mav, truth, 0.0, scenario.duration, options.metrics);
   result.return_bound.returns = n_returns;

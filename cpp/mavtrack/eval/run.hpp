@@ -9,6 +9,7 @@
 #include "mavtrack/core/point.hpp"
 #include "mavtrack/eval/metrics.hpp"
 #include "mavtrack/sim/scenario.hpp"
+#include "mavtrack/tracker/guarded_tracker.hpp"
 #include "mavtrack/tracker/tracker.hpp"
 
 namespace mavtrack {
@@ -29,6 +30,7 @@ struct RunStats {
   double processing_s = 0;  ///< wall time spent inside the tracker
   double total_s = 0;       ///< wall time of the whole run (reading/simulating included)
   TimeNs first_t = 0, last_t = 0;
+  InputReport input;  ///< the input checks: points read, rejected by reason, clock resets
 };
 
 /// How a track starts at the recording's first point: at a known position (the MAV on its pad, a
@@ -44,8 +46,9 @@ struct TrackStart {
 TrackerConfig config_for_recording(TrackerConfig user, std::optional<SensorModel> sensor,
                                    std::optional<SensorPose> pose);
 
-/// Starts `tracker` at the first point of `source` as `start` says, feeds it every chunk and
-/// forwards the outputs to `sink`. `before_chunk` runs before each chunk is processed (odometry,
+/// Starts `tracker` at the first point of `source` as `start` says, feeds it every chunk through
+/// the input checks (GuardedTracker, with the tracker's `input` configuration) and forwards the
+/// outputs to `sink`. `before_chunk` runs before each chunk is processed (odometry,
 /// yaw commands). The outputs depend on the points alone, not on how `source` cuts them into
 /// chunks.
 RunStats run_tracker(PointSource& source, Tracker& tracker, const TrackSink& sink, const TrackStart& start,

@@ -60,7 +60,7 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
   if (root.IsNull()) return c;
   r.map(root, "",
         {"target", "sensor", "mode", "fixed_hz", "streams", "extraction", "fusion", "track", "validator", "fov",
-         "background", "acquisition"},
+         "background", "acquisition", "input"},
         [&](const std::string& key, const YAML::Node& n, const std::string& path) {
           if (key == "target") {
             r.map(n, path, {"size", "reflectivity", "fill"},
@@ -219,6 +219,14 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                     if (k == "min_travel") a.min_travel = r.non_negative(v, p);
                     if (k == "max_residual") a.max_residual = r.positive(v, p);
                     if (k == "max_gap_s") a.max_gap_s = r.positive(v, p);
+                  });
+          } else if (key == "input") {
+            r.map(n, path, {"reorder_window_s", "confirm_points", "max_rejected_fraction"},
+                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                    auto& in = c.input;
+                    if (k == "reorder_window_s") in.reorder_window_s = r.in_range(v, p, 0.0, 1.0, "window (s)");
+                    if (k == "confirm_points") in.confirm_points = r.count(v, p);
+                    if (k == "max_rejected_fraction") in.max_rejected_fraction = r.in_range(v, p, 0.0, 1.0, "fraction");
                   });
           }
         });

@@ -11,6 +11,7 @@
 #include "mavtrack/tracker/acquisition.hpp"
 #include "mavtrack/tracker/background_model.hpp"
 #include "mavtrack/tracker/fov_controller.hpp"
+#include "mavtrack/tracker/point_guard.hpp"
 #include "mavtrack/tracker/trajectory_validator.hpp"
 
 namespace mavtrack {
@@ -118,6 +119,9 @@ struct TrackerConfig {
   BackgroundConfig background;
   /// Automatic start without a known position (Tracker::start_search, `--init auto`).
   AcquisitionConfig acquisition;
+  /// The checks every point passes before the tracker (GuardedTracker): reorder window, jump
+  /// confirmation, the fraction of rejected points that fails a run.
+  InputConfig input;
 };
 
 }  // namespace mavtrack
