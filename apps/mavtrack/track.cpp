@@ -50,7 +50,7 @@ void add_track(CLI::App& app) {
   struct Args {
     std::string input, init, config, mode = "adaptive", out;
     std::string topic, bag_out;  // ROS bags (docs/ROS.md)
-    bool no_smooth = false;
+    bool no_smooth = false, strict = false;
     std::optional<double> ground_z;
   };
   auto args = std::make_shared<Args>();
@@ -75,6 +75,9 @@ void add_track(CLI::App& app) {
   cmd->add_flag("--no-smooth", args->no_smooth,
                 "No trajectory_smoothed.tum: memory stays flat however long the recording (the smoothing keeps "
                 "~1.3 KB per estimate)");
+  cmd->add_flag("--strict", args->strict,
+                "Any point rejected by the input checks is an error (exit code 2); by default a run fails above "
+                "input.max_rejected_fraction (0.1 %)");
 #ifdef MAVTRACK_HAVE_ROS
   cmd->add_option("--topic", args->topic, "ROS bag input: point-cloud topic (default: the only one)");
   cmd->add_option("--bag-out", args->bag_out, "Also write the track as a ROS bag (docs/ROS.md)");
@@ -97,7 +100,9 @@ void add_track(CLI::App& app) {
     PointSource& reader = *recording.source;
     const TrackerConfig cfg = config_for_recording(user, recording.info.sensor, recording.info.sensor_pose);
     const std::filesystem::path dir(args->out);
-    make_output_dir(dir);
+    std::vector<std::string> outputs = TrackWriter::file_names();
+    outputs.insert(outputs.end(), {"trajectory_smoothed.tum", "summary.json"});
+    make_output_dir(dir, outputs);
 
     Tracker tracker(cfg);
     if (!args->no_smooth) tracker.keep_filter_log();
@@ -138,6 +143,7 @@ void add_track(CLI::App& app) {
       }
     };
     sink.progress = [&](TimeNs t) { progress->update(ns_to_s(t - t0)); };
+    sink.progress_period_s = 0.1;
     int estimates = 0, lost = 0;
     std::vector<Estimate> all;  // for the smoothed track
     auto count = sink.estimate;
@@ -148,6 +154,7 @@ void add_track(CLI::App& app) {
       lost += e.status == TrackStatus::lost;
     };
     const RunStats stats = run_tracker(source, tracker, sink, start, before);
+    writer.close();
     if (progress) progress->done();
 #ifdef MAVTRACK_HAVE_ROS
     if (bag_out) bag_out->close();
@@ -157,35 +164,50 @@ void add_track(CLI::App& app) {
     // measurements after it too).
     int smoothed_lost = -1;  // -1: not smoothed
     if (!args->no_smooth) {
-      const std::vector<Estimate> smoothed = tracker.smoothed(std::move(all));
+      const std::vector<Estimate> smoothed = mavtrack::smoothed(tracker, std::move(all), stats.input);
       smoothed_lost = static_cast<int>(std::count_if(smoothed.begin(), smoothed.end(),
                                                      [](const Estimate& e) { return e.status == TrackStatus::lost; }));
       write_track_tum(smoothed, dir / "trajectory_smoothed.tum");
     }
-    nlohmann::json summary = {{"input", args->input},
-                              {"mode", args->mode},
-                              {"sensor", std::string(to_string(cfg.sensor))},
-                              {"points_processed", stats.points_processed},
-                              {"processing_s", stats.processing_s},
-                              {"total_s", stats.total_s},
-                              {"sensor_time_s", ns_to_s(stats.last_t - stats.first_t)},
-                              {"estimates", estimates},
-                              {"lost_estimates", lost},
-                              {"smoothed_lost_estimates", smoothed_lost},
-                              {"init", auto_init ? "auto" : "given"},
-                              // Sensor time from the first point to the automatic start's lock (-1: none).
-                              {"first_lock_s", !auto_init            ? 0.0
-                                               : tracker.lock_time() ? ns_to_s(*tracker.lock_time() - t0)
-                                                                     : -1.0},
-                              {"ground", ground_json(tracker.ground_plane())},
-                              {"demotions", demotions.size()},
-                              {"demotion_list", demotions_json(demotions)},
-                              {"interrupted", g_interrupted.load()},
-                              {"error", source.error() ? source.error()->what() : ""}};
+    nlohmann::json summary = {
+        {"input", args->input},
+        {"mode", args->mode},
+        {"sensor", std::string(to_string(cfg.sensor))},
+        {"points_processed", stats.points_processed},
+        {"processing_s", stats.processing_s},
+        {"total_s", stats.total_s},
+        {"sensor_time_s", ns_to_s(stats.last_t - stats.first_t)},
+        {"recording_duration_s", recording.info.duration_s},
+        {"estimates", estimates},
+        {"lost_estimates", lost},
+        {"smoothed_lost_estimates", smoothed_lost},
+        {"init", auto_init ? "auto" : "given"},
+        // Sensor time from the first point to the automatic start's lock (-1: none).
+        {"first_lock_s", !auto_init            ? 0.0
+                         : tracker.lock_time() ? ns_to_s(stats.input.to_sensor(*tracker.lock_time()) - t0)
+                                               : -1.0},
+        {"ground", ground_json(tracker.ground_plane())},
+        {"demotions", demotions.size()},
+        {"demotion_list", demotions_json(demotions)},
+        {"interrupted", g_interrupted.load()}};
+    summary.update(input_json(stats.input));
+    // A read error or an interruption first; then too many rejected points.
+    const std::string checks = input_summary(stats.input);
+    const double fraction = stats.input.rejected_fraction();
+    std::string error = source.error() ? source.error()->what() : "";
+    if (error.empty() && !g_interrupted &&
+        (fraction > cfg.input.max_rejected_fraction || (args->strict && stats.input.counts.rejected_total() > 0)))
+      error = args->strict
+                  ? fmt::format("{}: {} (--strict)", args->input, checks)
+                  : fmt::format("{}: {}: {:.3g} % of the points, more than input.max_rejected_fraction ({:.3g} %)",
+                                args->input, checks, 100 * fraction, 100 * cfg.input.max_rejected_fraction);
+    summary["error"] = error;
     write_json(summary, dir / "summary.json");
     fmt::print("{} estimates from {} points -> {}\n", estimates, stats.points_processed, dir.string());
+    if (!checks.empty()) fmt::print(stderr, "mavtrack: warning: {}: {}\n", args->input, checks);
     if (source.error()) throw InputError(source.error()->what());
     if (g_interrupted) throw InputError("interrupted; the outputs hold everything tracked until then");
+    if (!error.empty()) throw InputError(error);
   });
 }
 

@@ -256,7 +256,10 @@ TEST_F(Robustness, NonFiniteAndNoReturnPointsAreSkipped) {
       }
     }
   });
-  const Result r = run(track_args(input, dir_ / "out"));
+  // Three in 28 points are rejected: more than input.max_rejected_fraction allows by default
+  // (tests/cli/point_times_test.cpp), so this run allows a fifth.
+  std::ofstream(dir_ / "lenient.yaml") << "input: {max_rejected_fraction: 0.2}\n";
+  const Result r = run(track_args(input, dir_ / "out", "--config " + (dir_ / "lenient.yaml").string()));
   ASSERT_EQ(r.code, 0) << r.output;
   const std::vector<Row> rows = estimates(dir_ / "out");
   EXPECT_GT(rows.size(), 50u);

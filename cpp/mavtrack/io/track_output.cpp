@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "mavtrack/core/error.hpp"
 
 namespace mavtrack {
@@ -28,14 +30,16 @@ TrackWriter::TrackWriter(const std::filesystem::path& dir)
     : tum_(dir / "trajectory.tum"),
       csv_(dir / "estimates.csv"),
       validations_(dir / "validations.csv"),
-      csv_path_(dir / "estimates.csv") {
-  if (!csv_ || !validations_) throw InputError(fmt::format("{}: cannot open output files", dir.string()));
+      csv_path_(dir / "estimates.csv"),
+      validations_path_(dir / "validations.csv") {
+  if (!csv_) throw InputError(fmt::format("{}: cannot open for writing", csv_path_.string()));
+  if (!validations_) throw InputError(fmt::format("{}: cannot open for writing", validations_path_.string()));
   csv_ << "t,x,y,z,vx,vy,vz,sigma,stream,points,integration_s,status,confidence,failed_validations\n";
   validations_
       << "t_begin,t_end,iou,dimensions_ok,oversized,valid,observed_voxels,expected_voxels,extent_x,extent_y,extent_z,"
          "observed_points,expected_points,allowed_x,allowed_y\n";
-  csv_.flush();
-  validations_.flush();
+  check_written(csv_, csv_path_, csv_good_);
+  check_written(validations_, validations_path_, validations_good_);
 }
 
 void TrackWriter::write(const Estimate& e) {
@@ -43,7 +47,7 @@ void TrackWriter::write(const Estimate& e) {
   csv_ << fmt::format("{:.9f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f},{:.5f},{},{},{:.4f},{},{:.3f},{}\n",
                       ns_to_s(e.t), e.p.x(), e.p.y(), e.p.z(), e.v.x(), e.v.y(), e.v.z(), e.sigma, to_string(e.stream),
                       e.points, e.integration_s, to_string(e.status), e.confidence, e.failed_validations);
-  csv_.flush();
+  check_written(csv_, csv_path_, csv_good_);
 }
 
 void TrackWriter::write(const ValidationResult& v) {
@@ -52,7 +56,7 @@ void TrackWriter::write(const ValidationResult& v) {
                               v.valid ? 1 : 0, v.observed_voxels, v.expected_voxels, v.observed_extent.x(),
                               v.observed_extent.y(), v.observed_extent.z(), v.observed_points, v.expected_points,
                               v.allowed_extent.x(), v.allowed_extent.y());
-  validations_.flush();
+  check_written(validations_, validations_path_, validations_good_);
 }
 
 void TrackWriter::write(const Demotion& d) {
@@ -73,10 +77,44 @@ nlohmann::json demotions_json(const std::vector<Demotion>& demotions) {
   return j;
 }
 
+nlohmann::json input_json(const InputReport& input) {
+  nlohmann::json rejected = nlohmann::json::object();
+  for (int r = 0; r < kRejectReasons; ++r)
+    rejected[std::string(to_string(static_cast<RejectReason>(r)))] = input.counts.rejected[r];
+  nlohmann::json resets = nlohmann::json::array();
+  for (const ClockReset& c : input.resets)
+    resets.push_back({{"last_t", ns_to_s(c.last_t)}, {"first_t", ns_to_s(c.first_t)}});
+  return {{"points_read", input.counts.read},    {"points_processed", input.counts.passed},
+          {"points_rejected", rejected},         {"points_reordered", input.counts.reordered},
+          {"clock_resets", input.resets.size()}, {"clock_reset_list", resets}};
+}
+
+std::string input_summary(const InputReport& input) {
+  std::string s;
+  if (input.counts.rejected_total() > 0) {
+    std::string reasons;
+    for (int r = 0; r < kRejectReasons; ++r)
+      if (input.counts.rejected[r] > 0)
+        reasons += fmt::format("{}{} {}", reasons.empty() ? "" : ", ", to_string(static_cast<RejectReason>(r)),
+                               input.counts.rejected[r]);
+    s = fmt::format("{} of {} points rejected ({})", input.counts.rejected_total(), input.counts.read, reasons);
+  }
+  if (!input.resets.empty()) {
+    s += fmt::format("{}{} clock reset{}:", s.empty() ? "" : "; ", input.resets.size(),
+                     input.resets.size() == 1 ? "" : "s");
+    constexpr std::size_t kListed = 3;
+    for (std::size_t i = 0; i < std::min(input.resets.size(), kListed); ++i)
+      s += fmt::format(" {:.6f} s back to {:.6f} s", ns_to_s(input.resets[i].last_t), ns_to_s(input.resets[i].first_t));
+    if (input.resets.size() > kListed) s += fmt::format(" ... (summary.json lists all)");
+  }
+  return s;
+}
+
 void write_track_tum(const std::vector<Estimate>& estimates, const std::filesystem::path& path) {
   TumWriter tum(path);
   for (const Estimate& e : estimates)
     if (e.status != TrackStatus::lost) tum.write(TumPose{ns_to_s(e.t), e.p, Eigen::Quaterniond::Identity()});
+  tum.close();
 }
 
 nlohmann::json ground_json(const std::optional<GroundPlane>& plane) {
@@ -123,7 +161,8 @@ void write_json(const nlohmann::json& j, const std::filesystem::path& path) {
   std::ofstream out(path);
   if (!out) throw InputError(fmt::format("{}: cannot open for writing", path.string()));
   out << j.dump(2) << "\n";
-  if (!out.flush()) throw InputError(fmt::format("{}: write failed", path.string()));
+  std::streamoff good = 0;
+  check_written(out, path, good);
 }
 
 }  // namespace mavtrack

@@ -16,7 +16,7 @@ namespace mavtrack {
 std::string_view to_string(TrackStatus s);
 std::string_view to_string(StreamId s);
 
-/// trajectory.tum (non-lost estimates; identity orientation) + estimates.csv (every estimate:
+/// trajectory.tum (non-lost estimates, one per time; identity orientation) + estimates.csv (every estimate:
 /// t, x, y, z, vx, vy, vz, sigma, stream, points, integration time, status, confidence,
 /// failed_validations) +
 /// validations.csv, all in `dir`.
@@ -28,11 +28,17 @@ class TrackWriter {
   /// A comment line in trajectory.tum (TUM readers skip '#' lines): the poses before it back to
   /// `since` were of a track the LF validation rejected.
   void write(const Demotion& d);
+  /// Writes the last pose of trajectory.tum (held back until its time is known to be its own).
+  void close() { tum_.close(); }
+
+  /// The files a TrackWriter writes into a directory.
+  static std::vector<std::string> file_names() { return {"trajectory.tum", "estimates.csv", "validations.csv"}; }
 
  private:
   TumWriter tum_;
   std::ofstream csv_, validations_;
-  std::filesystem::path csv_path_;
+  std::filesystem::path csv_path_, validations_path_;
+  std::streamoff csv_good_ = 0, validations_good_ = 0;
 };
 
 /// The non-lost `estimates` as a TUM file (identity orientation), e.g. the smoothed track.
@@ -46,6 +52,14 @@ nlohmann::json ground_json(const std::optional<GroundPlane>& plane);
 
 /// [{"t", "since", "failed", "x", "y", "z"}, ...] (seconds, metres).
 nlohmann::json demotions_json(const std::vector<Demotion>& demotions);
+
+/// The input checks of a run (summary.json): "points_read", "points_processed",
+/// "points_rejected" {"non_finite", "ahead", "late"}, "points_reordered", "clock_resets" and
+/// "clock_reset_list" [{"last_t", "first_t"}] (seconds).
+nlohmann::json input_json(const InputReport& input);
+/// "N of M points rejected (ahead 1, ...)" with the nonzero reasons, and the clock resets; empty
+/// when nothing was rejected and the clock never reset.
+std::string input_summary(const InputReport& input);
 
 /// JSON object with the metrics of an evaluation (the keys of `mavtrack eval --json`).
 nlohmann::json metrics_json(const EvalResult& r);
