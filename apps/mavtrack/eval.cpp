@@ -18,7 +18,7 @@ void add_eval(CLI::App& app) {
     std::string scenario, config, mode = "adaptive", json, out, sensor, pattern, init = "truth";
     bool fov_control = false;
     std::optional<double> ground_z;
-    std::optional<std::uint64_t> seed;
+    std::optional<std::int64_t> seed;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("eval", "Simulate a scenario, track it and score the track");
@@ -53,7 +53,9 @@ void add_eval(CLI::App& app) {
       scenario.sensor.model = *model;
     }
     if (!args->pattern.empty()) use_scan_table(scenario, args->pattern);
-    if (args->seed) scenario.seed = *args->seed;
+    if (args->seed && *args->seed < 0)
+      throw InputError(fmt::format("--seed {}: expected a whole number >= 0", *args->seed));
+    if (args->seed) scenario.seed = static_cast<std::uint64_t>(*args->seed);
     Progress progress("eval", scenario.duration);
     EvalOptions opt;
     opt.keep_in_fov = args->fov_control;

@@ -762,7 +762,7 @@ Section validation(const Context& ctx) {
 void add_experiment(CLI::App& app) {
   struct Args {
     std::string name, out, config, mode = "adaptive", scenarios = "config/scenarios", sensor, pattern;
-    int jobs = 0;
+    std::optional<int> jobs;
     bool quick = false;
   };
   auto args = std::make_shared<Args>();
@@ -803,7 +803,9 @@ void add_experiment(CLI::App& app) {
         throw InputError(fmt::format("--pattern: file not found: {}", args->pattern));
       ctx.pattern_file = args->pattern;
     }
-    ctx.threads = args->jobs > 0 ? args->jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (args->jobs && *args->jobs < 1)
+      throw InputError(fmt::format("--jobs {}: expected a positive number of parallel runs", *args->jobs));
+    ctx.threads = args->jobs ? *args->jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     make_output_dir(ctx.out);
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, ctx.threads);
     const std::vector<std::pair<std::string, Section (*)(const Context&)>> all{

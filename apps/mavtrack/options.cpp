@@ -47,10 +47,15 @@ void use_scan_table(Scenario& scenario, const std::string& path) {
 Eigen::Vector3d parse_vector3(const std::string& text, const std::string& option) {
   std::array<double, 3> v{};
   std::size_t pos = 0;
+  const auto trim = [](std::string s) {  // "3, 0, 1.2" as well as "3,0,1.2"
+    s.erase(0, s.find_first_not_of(" \t"));
+    s.erase(s.find_last_not_of(" \t") + 1);
+    return s;
+  };
   for (int k = 0; k < 3; ++k) {
     const std::size_t end = k < 2 ? text.find(',', pos) : text.size();
     if (end == std::string::npos) break;
-    const std::string part = text.substr(pos, end - pos);
+    const std::string part = trim(text.substr(pos, end - pos));
     const auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), v[k]);
     if (ec != std::errc() || ptr != part.data() + part.size() || part.empty() || !std::isfinite(v[k]))
       throw InputError(fmt::format("{} '{}': expected three numbers X,Y,Z in metres", option, text));
@@ -60,15 +65,25 @@ Eigen::Vector3d parse_vector3(const std::string& text, const std::string& option
   throw InputError(fmt::format("{} '{}': expected three numbers X,Y,Z in metres", option, text));
 }
 
-void make_output_dir(const std::filesystem::path& dir) {
+void make_output_dir(const std::filesystem::path& dir, const std::vector<std::string>& outputs) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
     throw InputError(fmt::format("{}: cannot create output directory ({})", dir.string(), ec.message()));
+  // A fresh set of outputs: none of a previous run's stays beside the new ones.
+  for (const std::string& name : outputs) {
+    const std::filesystem::path f = dir / name;
+    if (std::filesystem::is_directory(std::filesystem::symlink_status(f, ec)))
+      throw InputError(fmt::format("{}: is a directory; the output file of that name cannot be written", f.string()));
+    std::filesystem::remove(f, ec);
+    if (ec) throw InputError(fmt::format("{}: cannot remove the previous run's file ({})", f.string(), ec.message()));
+  }
 }
 
 void write_run_outputs(const EvalResult& r, const Scenario& scenario, const std::filesystem::path& dir) {
-  make_output_dir(dir);
+  std::vector<std::string> outputs = TrackWriter::file_names();
+  outputs.insert(outputs.end(), {"trajectory_smoothed.tum", "ground_truth.tum", "trajectory.svg", "error.svg"});
+  make_output_dir(dir, outputs);
   {
     TrackWriter writer(dir);
     std::size_t next = 0;  // demotions in time order, as `track` writes them
@@ -78,6 +93,7 @@ void write_run_outputs(const EvalResult& r, const Scenario& scenario, const std:
     }
     for (; next < r.demotions.size(); ++next) writer.write(r.demotions[next]);
     for (const ValidationResult& v : r.validations) writer.write(v);
+    writer.close();
   }
   write_track_tum(r.smoothed, dir / "trajectory_smoothed.tum");
   const Trajectory& truth = scenario.target.trajectory;

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "mavtrack/eval/run.hpp"
 #include "mavtrack/tracker/tracker_config.hpp"
@@ -21,8 +22,9 @@ Eigen::Vector3d parse_vector3(const std::string& text, const std::string& option
 /// `--pattern FILE`: drives the scenario's sensor from that Livox scan table (docs/FORMATS.md);
 /// InputError naming the option or the file's line on bad input.
 void use_scan_table(Scenario& scenario, const std::string& path);
-/// Creates `dir` (and parents); throws InputError when that fails.
-void make_output_dir(const std::filesystem::path& dir);
+/// Creates `dir` (and parents) and removes the files named `outputs` from it (a previous run's),
+/// so that the command writes a fresh set; other files stay. Throws InputError when that fails.
+void make_output_dir(const std::filesystem::path& dir, const std::vector<std::string>& outputs = {});
 
 /// Writes trajectory.tum, estimates.csv, validations.csv, ground_truth.tum and trajectory.svg
 /// (top view and error over time) of an evaluation into `dir`.

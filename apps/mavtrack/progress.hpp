@@ -1,5 +1,6 @@
 // Progress reporting: a bar on a terminal, one line per second otherwise (logs, CI). Without a
-// known total (a recording whose length its header does not give) the seconds done are shown.
+// known total (a recording whose length its header does not give) the seconds done are shown,
+// with the rate.
 #pragma once
 
 #include <unistd.h>
@@ -19,7 +20,7 @@ class Progress {
     const double since = std::chrono::duration<double>(now - last_).count();
     if (tty_ && total_ <= 0) {
       if (since < 0.1) return;
-      std::printf("\r%s: %.1f s", label_.c_str(), done);
+      std::printf("\r%s: %.1f s (%s)", label_.c_str(), done, rate(done, now).c_str());
       std::fflush(stdout);
       drawn_ = true;
     } else if (tty_) {
@@ -35,7 +36,7 @@ class Progress {
       if (total_ > 0)
         std::printf("%s: %.1f / %.1f s\n", label_.c_str(), done, total_);
       else
-        std::printf("%s: %.1f s\n", label_.c_str(), done);
+        std::printf("%s: %.1f s (%s)\n", label_.c_str(), done, rate(done, now).c_str());
       std::fflush(stdout);
     }
     last_ = now;
@@ -48,11 +49,19 @@ class Progress {
   }
 
  private:
+  // Without a total: how fast the work goes, in seconds done per second of wall time.
+  std::string rate(double done, std::chrono::steady_clock::time_point now) const {
+    const double wall = std::chrono::duration<double>(now - start_).count();
+    char s[48];
+    std::snprintf(s, sizeof s, "%.1f s/s", wall > 0 ? done / wall : 0.0);
+    return s;
+  }
+
   std::string label_;
   double total_;
   bool tty_;
   bool drawn_ = false;
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_ = start_;
 };
 
 }  // namespace mavtrack::cli

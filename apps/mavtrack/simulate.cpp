@@ -13,6 +13,27 @@
 #include "progress.hpp"
 
 namespace mavtrack::cli {
+namespace {
+
+// A simulated recording stores up to 26 bytes per point (PLY and the driver2 layout; CustomMsg 19).
+constexpr double kBytesPerPoint = 26.0;
+
+/// Refuses a recording that cannot fit: its size from the duration and the sensor's point rate,
+/// against the space free where it goes.
+void check_space(const Scenario& scenario, const std::filesystem::path& where) {
+  const double bytes = kBytesPerPoint * sensor_spec(scenario.sensor.model).point_rate * scenario.duration;
+  std::error_code ec;
+  const std::filesystem::space_info space = std::filesystem::space(where, ec);
+  if (ec) return;  // nothing to compare with; a failed write will name the file
+  if (bytes > static_cast<double>(space.available))
+    throw InputError(
+        fmt::format("{}: the recording needs about {:.2f} GB ({:.0f} s of {} points/s), the file system "
+                    "has {:.2f} GB free",
+                    where.string(), bytes * 1e-9, scenario.duration, sensor_spec(scenario.sensor.model).point_rate,
+                    space.available * 1e-9));
+}
+
+}  // namespace
 
 void add_simulate(CLI::App& app) {
   struct Args {
@@ -45,6 +66,7 @@ void add_simulate(CLI::App& app) {
       opt.message_period_s = 1.0 / args->message_rate;
       const auto parent = std::filesystem::path(args->out).parent_path();
       if (!parent.empty()) make_output_dir(parent);
+      check_space(scenario, parent.empty() ? std::filesystem::path(".") : parent);
       BagRecordingWriter writer(args->out, opt, {scenario.sensor.model, scenario.sensor.pose});
       writer.write_ground_truth(scenario.target.trajectory, 0.0, scenario.duration, 100.0);
       // Also as a file beside the bag, for trajectory tools that do not read bags.
@@ -69,8 +91,11 @@ void add_simulate(CLI::App& app) {
     }
     const std::filesystem::path dir(args->out);
     make_output_dir(dir);
-    std::filesystem::copy_file(args->scenario, dir / "scenario.yaml",
-                               std::filesystem::copy_options::overwrite_existing);
+    check_space(scenario, dir);
+    std::error_code ec;
+    std::filesystem::copy_file(args->scenario, dir / "scenario.yaml", std::filesystem::copy_options::overwrite_existing,
+                               ec);
+    if (ec) throw InputError(fmt::format("{}: cannot write ({})", (dir / "scenario.yaml").string(), ec.message()));
     write_ground_truth_tum(scenario.target.trajectory, 0.0, scenario.duration, 100.0, dir / "ground_truth.tum");
 
     Simulator sim(scenario);

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mavtrack/io/printable.hpp"
 #include "mavtrack/io/recording.hpp"
 
 namespace mavtrack {
@@ -232,7 +233,7 @@ PcdReader::PcdReader(const std::filesystem::path& path, std::size_t chunk_points
           info_.time_base_ns = *v;
         } else if (w[2] == "sensor") {
           const auto m = w.size() == 4 ? parse_sensor_model(w[3]) : std::nullopt;
-          if (!m) throw fail(fmt::format("unknown sensor model in '{}'", line));
+          if (!m) throw fail(fmt::format("unknown sensor model in '{}'", printable(line)));
           info_.sensor = m;
         } else if (w[2] == "sensor_pose") {
           double v[6];
@@ -276,7 +277,7 @@ PcdReader::PcdReader(const std::filesystem::path& path, std::size_t chunk_points
       if (rest.size() != 1) throw fail("DATA needs one of ascii, binary, binary_compressed");
       data = rest[0];
     } else {
-      throw fail(fmt::format("unknown keyword '{}'", w[0]));
+      throw fail(fmt::format("unknown keyword '{}'", printable(w[0])));
     }
   }
   if (data == "ascii")
@@ -286,7 +287,7 @@ PcdReader::PcdReader(const std::filesystem::path& path, std::size_t chunk_points
   else if (data == "binary_compressed")
     info_.encoding = PcdEncoding::binary_compressed;
   else
-    throw fail(fmt::format("unknown DATA encoding '{}' (ascii, binary, binary_compressed)", data));
+    throw fail(fmt::format("unknown DATA encoding '{}' (ascii, binary, binary_compressed)", printable(data)));
   if (names.empty()) throw InputError(fmt::format("{}: PCD header has no FIELDS line", file));
   if (sizes.size() != names.size() || types.size() != names.size() ||
       (!counts.empty() && counts.size() != names.size()))
@@ -301,16 +302,17 @@ PcdReader::PcdReader(const std::filesystem::path& path, std::size_t chunk_points
     const bool ok_size =
         sz && (f.type == 'F' ? (*sz == 4 || *sz == 8) : (*sz == 1 || *sz == 2 || *sz == 4 || *sz == 8));
     if ((f.type != 'F' && f.type != 'I' && f.type != 'U') || !ok_size)
-      throw InputError(
-          fmt::format("{}: PCD header: field '{}' has unsupported TYPE {} SIZE {}", file, f.name, types[k], sizes[k]));
+      throw InputError(fmt::format("{}: PCD header: field '{}' has unsupported TYPE {} SIZE {}", file,
+                                   printable(f.name), printable(types[k]), printable(sizes[k])));
     if (!ct || *ct == 0)
-      throw InputError(fmt::format("{}: PCD header: field '{}' has a bad COUNT '{}'", file, f.name, counts[k]));
+      throw InputError(fmt::format("{}: PCD header: field '{}' has a bad COUNT '{}'", file, printable(f.name),
+                                   printable(counts[k])));
     // A point record beyond this is no point cloud (PCL's widest descriptors are a few KB); the
     // bound also keeps size x count from overflowing.
     if (*ct > (kMaxRecordBytes - record_size_) / *sz)
       throw InputError(
           fmt::format("{}: PCD header: field '{}' with COUNT {} makes a point record of more than {} bytes", file,
-                      f.name, counts[k], kMaxRecordBytes));
+                      printable(f.name), printable(counts[k]), kMaxRecordBytes));
     f.size = *sz;
     f.count = *ct;
     f.offset = record_size_;
@@ -405,7 +407,8 @@ bool PcdReader::read_point(Point& p) {
       const auto x = parse_value(w[f.column], f);
       if (!x)
         throw InputError(fmt::format("{}: line {} (byte offset {}, point {}): field '{}': not a {}{}: '{}'", file,
-                                     line_no_, offset_ - line.size() - 1, index_, f.name, f.type, f.size, w[f.column]));
+                                     line_no_, offset_ - line.size() - 1, index_, printable(f.name), f.type, f.size,
+                                     printable(w[f.column])));
       v[r] = *x;
     }
   } else if (info_.encoding == PcdEncoding::binary) {

@@ -62,6 +62,28 @@ std::size_t type_size(Property::Type t) {
   return 0;
 }
 
+// One binary scalar of `type` at `b`, as a double.
+double decode_binary(const char* b, Property::Type type, bool big_endian) {
+  unsigned char bytes[8];
+  const std::size_t sz = type_size(type);
+  std::memcpy(bytes, b, sz);
+  if (big_endian) std::reverse(bytes, bytes + sz);
+  std::uint64_t u = 0;
+  for (std::size_t k = 0; k < sz; ++k) u |= static_cast<std::uint64_t>(bytes[k]) << (8 * k);
+  using T = Property::Type;
+  switch (type) {
+    case T::i8: return static_cast<std::int8_t>(u);
+    case T::u8: return static_cast<std::uint8_t>(u);
+    case T::i16: return static_cast<std::int16_t>(u);
+    case T::u16: return static_cast<std::uint16_t>(u);
+    case T::i32: return static_cast<std::int32_t>(u);
+    case T::u32: return static_cast<std::uint32_t>(u);
+    case T::f32: return std::bit_cast<float>(static_cast<std::uint32_t>(u));
+    case T::f64: return std::bit_cast<double>(u);
+  }
+  return 0;
+}
+
 Property::Role role_of(const std::string& name) {
   using R = Property::Role;
   if (name == "x") return R::x;
@@ -294,6 +316,7 @@ PlyRecordingReader::PlyRecordingReader(const std::filesystem::path& path, std::s
     throw InputError(fmt::format("{}: element '{}' lacks one of the properties x, y, z", file, it->name));
   if (info_.sensor) timing = info_.sensor;
   if (!has_time_ && timing) point_interval_s_ = sensor_spec(*timing).point_interval_ns() * 1e-9;
+  data_start_ = in_.tellg();
   // Later occurrences of a role are ignored: the first x (etc.) wins.
   for (std::size_t i = 0; i < props_.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
@@ -302,6 +325,29 @@ PlyRecordingReader::PlyRecordingReader(const std::filesystem::path& path, std::s
 }
 
 PlyRecordingReader::~PlyRecordingReader() = default;
+
+double PlyRecordingReader::duration_s() const {
+  if (count_ < 2) return 0;
+  if (!has_time_) return static_cast<double>(count_ - 1) * point_interval_s_;
+  if (encoding_ == Encoding::ascii) return 0;
+  const auto time =
+      std::find_if(props_.begin(), props_.end(), [](const Property& p) { return p.role == Property::Role::time; });
+  std::ifstream in(path_, std::ios::binary);
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path_, ec);
+  if (!in || ec || static_cast<std::uintmax_t>(data_start_) + record_size_ > size) return 0;
+  // The last complete record the header declares.
+  const std::uint64_t last = std::min<std::uint64_t>(count_, (size - data_start_) / record_size_) - 1;
+  double t[2];
+  for (int k = 0; k < 2; ++k) {
+    char b[8];
+    in.seekg(data_start_ + static_cast<std::streamoff>((k ? last : 0) * record_size_ + time->offset));
+    if (!in.read(b, static_cast<std::streamsize>(type_size(time->type)))) return 0;
+    t[k] = decode_binary(b, time->type, encoding_ == Encoding::binary_be);
+  }
+  const double d = t[1] - t[0];
+  return std::isfinite(d) && d > 0 && d < 86400.0 ? d : 0.0;
+}
 
 bool PlyRecordingReader::read_point(Point& p) {
   if (index_ >= count_) return false;
@@ -358,26 +404,9 @@ bool PlyRecordingReader::read_point(Point& p) {
     }
     for (const Property& pr : props_) {
       if (pr.role == Property::Role::other) continue;
-      unsigned char b[8];
-      const std::size_t sz = type_size(pr.type);
-      std::memcpy(b, buf + pr.offset, sz);
-      if (encoding_ == Encoding::binary_be) std::reverse(b, b + sz);
-      std::uint64_t u = 0;
-      for (std::size_t k = 0; k < sz; ++k) u |= static_cast<std::uint64_t>(b[k]) << (8 * k);
-      double v = 0;
-      using T = Property::Type;
-      switch (pr.type) {
-        case T::i8: v = static_cast<std::int8_t>(u); break;
-        case T::u8: v = static_cast<std::uint8_t>(u); break;
-        case T::i16: v = static_cast<std::int16_t>(u); break;
-        case T::u16: v = static_cast<std::uint16_t>(u); break;
-        case T::i32: v = static_cast<std::int32_t>(u); break;
-        case T::u32: v = static_cast<std::uint32_t>(u); break;
-        case T::f32: v = std::bit_cast<float>(static_cast<std::uint32_t>(u)); break;
-        case T::f64: v = std::bit_cast<double>(u); break;
-      }
+      const double v = decode_binary(buf + pr.offset, pr.type, encoding_ == Encoding::binary_be);
       values[static_cast<int>(pr.role)] = v;
-      if (pr.role <= Property::Role::z && pr.type == T::f32) {
+      if (pr.role <= Property::Role::z && pr.type == Property::Type::f32) {
         xyz_f[static_cast<int>(pr.role)] = static_cast<float>(v);
         xyz_is_float[static_cast<int>(pr.role)] = true;
       }

@@ -85,6 +85,9 @@ class PlyRecordingReader : public PointSource {
   std::uint64_t point_count() const { return count_; }
   /// Points delivered so far.
   std::uint64_t points_read() const { return index_; }
+  /// Sensor time from the first point to the last declared one (s): their stored times in a
+  /// binary file, the point interval without times; 0 when unknown (ASCII with times).
+  double duration_s() const;
 
   /// One scalar property of the point element.
   struct Property {
@@ -108,6 +111,7 @@ class PlyRecordingReader : public PointSource {
   std::uint64_t line_no_ = 0;  // ascii only
   double point_interval_s_ = 0;
   bool has_time_ = false;
+  std::streamoff data_start_ = 0;  // byte offset of the first point (binary)
   PointBatcher batcher_;
 };
 

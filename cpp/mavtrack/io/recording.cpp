@@ -17,7 +17,7 @@ namespace {
 
 constexpr const char* kSupported =
     "supported: PLY (.ply), PCD (.pcd, ascii/binary/binary_compressed), Livox LVX v1.1 and LVX2 (.lvx, .lvx2), "
-    "KITTI Velodyne (.bin)";
+    "KITTI Velodyne (.bin), ROS 1 bags (.bag: PointCloud2, Livox CustomMsg)";
 
 std::string head(const std::filesystem::path& path, std::size_t n) {
   std::ifstream in(path, std::ios::binary);
@@ -61,7 +61,10 @@ bool is_ros_bag(const std::filesystem::path& path) {
 Recording open_recording(const std::filesystem::path& path, const RecordingOptions& options) {
   const std::string file = path.string();
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(fmt::format("{}: no such file", file));
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(fmt::format("{}: is a directory, not a recording", file));
+  if (!std::filesystem::exists(path, ec)) throw InputError(fmt::format("{}: no such file", file));
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(fmt::format("{}: not a regular file", file));
   const std::string h = head(path, 4096);
   const std::string ext = lower_extension(path);
   const SensorModel timing = options.sensor.value_or(SensorModel::horizon);
@@ -73,6 +76,7 @@ Recording open_recording(const std::filesystem::path& path, const RecordingOptio
   if (starts_with(h, "ply\n") || starts_with(h, "ply\r\n") || (ext == ".ply" && !looks_like_pcd(h))) {
     auto r = std::make_unique<PlyRecordingReader>(path, options.chunk_points, options.sensor);
     rec.info.format = "ply";
+    rec.info.duration_s = r->duration_s();
     if (r->info().sensor) rec.info.sensor = r->info().sensor;
     rec.info.sensor_pose = r->info().sensor_pose;
     rec.source = std::move(r);
@@ -89,6 +93,10 @@ Recording open_recording(const std::filesystem::path& path, const RecordingOptio
     if (r->info().sensor) rec.info.sensor = r->info().sensor;
     rec.info.sensor_pose = r->info().sensor_pose;
     rec.source = std::move(r);
+  } else if (ext == ".bag") {
+    // Bags are told from their first line (is_ros_bag); without it this is no bag to read.
+    throw InputError(fmt::format("{}: not a ROS bag 2.0 ({})", file,
+                                 h.empty() ? "the file is empty" : "it does not start with '#ROSBAG V2.0'"));
   } else if (ext == ".bin") {
     rec.source = std::make_unique<KittiBinReader>(path, options.chunk_points, timing);
     rec.info.format = "kitti";

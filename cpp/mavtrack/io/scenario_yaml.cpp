@@ -58,9 +58,11 @@ class Parser : public YamlReader {
         sc.distractors.push_back(std::move(d));
       }
     }
-    if (const auto n = get(root, "duration", "", false); n.IsDefined())
+    if (const auto n = get(root, "duration", "", false); n.IsDefined()) {
       sc.duration = positive(n, "duration");
-    else
+      // As long as a trajectory may be: an hour of a Livox sensor is a recording of ~25 GB.
+      if (sc.duration > 3600.0) fail(n, "duration", fmt::format("longer than one hour (3600 s): {}", sc.duration));
+    } else
       sc.duration = sc.target.trajectory.end();
     // Every object hovers at its first point before its flight starts and at its last point after
     // it ends, so that its ground truth is defined over the whole recording.

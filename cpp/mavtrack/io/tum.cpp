@@ -2,26 +2,61 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "mavtrack/core/error.hpp"
 
 namespace mavtrack {
 
+void check_written(std::ofstream& out, const std::filesystem::path& path, std::streamoff& good) {
+  if (out.flush()) {
+    good = out.tellp();
+    return;
+  }
+  const int e = errno;
+  out.close();
+  std::error_code ec;
+  std::filesystem::resize_file(path, static_cast<std::uintmax_t>(std::max<std::streamoff>(good, 0)), ec);
+  throw InputError(fmt::format("{}: write failed ({})", path.string(), e ? std::strerror(e) : "stream error"));
+}
+
 TumWriter::TumWriter(const std::filesystem::path& path) : path_(path), out_(path) {
   if (!out_) throw InputError(fmt::format("{}: cannot open for writing", path.string()));
 }
 
-void TumWriter::write(const TumPose& pose) {
+TumWriter::~TumWriter() {
+  try {
+    close();
+  } catch (...) {  // destructors must not throw; close() explicitly to see errors
+  }
+}
+
+void TumWriter::put(const TumPose& pose) {
   out_ << fmt::format("{:.9f} {:.6f} {:.6f} {:.6f} {:.9f} {:.9f} {:.9f} {:.9f}\n", pose.t, pose.p.x(), pose.p.y(),
                       pose.p.z(), pose.q.x(), pose.q.y(), pose.q.z(), pose.q.w());
-  out_.flush();
+  check_written(out_, path_, good_);
+}
+
+void TumWriter::write(const TumPose& pose) {
+  if (held_ && held_->t != pose.t) put(*held_);
+  held_ = pose;
 }
 
 void TumWriter::comment(const std::string& text) {
+  close();
   out_ << "# " << text << "\n";
-  out_.flush();
+  check_written(out_, path_, good_);
+}
+
+void TumWriter::close() {
+  if (!held_) return;
+  const TumPose pose = *held_;
+  held_.reset();
+  put(pose);
 }
 
 std::vector<TumPose> read_tum(const std::filesystem::path& path) {
@@ -52,6 +87,7 @@ void write_ground_truth_tum(const Trajectory& truth, double t_begin, double t_en
     out.write(
         TumPose{t, truth.position(t), Eigen::Quaterniond(Eigen::AngleAxisd(truth.yaw(t), Eigen::Vector3d::UnitZ()))});
   }
+  out.close();
 }
 
 }  // namespace mavtrack
