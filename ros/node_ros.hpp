@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,13 +24,20 @@ struct NodeParams {
   std::vector<double> init;                   ///< ~init: [x, y, z] (empty: wait for ~init_topic)
   bool auto_init = false;                     ///< ~init: auto (search for the MAV, Tracker::start_search)
   std::string init_topic = "/mavtrack/init";  ///< ~init_topic: geometry_msgs/PoseStamped
-  std::string frame_id = "world";             ///< ~frame_id of the outputs
+  std::string frame_id = "world";             ///< ~frame_id of the outputs (and TF's parent of the sensor)
   int queue_size = 10;                        ///< ~queue_size: input messages waiting for the tracker
+  std::string recording_info_topic = "/mavtrack/recording_info";  ///< what mavtrack bags say of the sensor
 };
 
 struct InputMessage {
   std::string datatype;
   std::vector<std::uint8_t> bytes;
+};
+
+/// A transform from TF: `parent` <- `child` (the child frame's pose in the parent frame).
+struct FrameTransform {
+  std::array<double, 3> translation{};
+  std::array<double, 4> rotation{0, 0, 0, 1};  ///< quaternion x, y, z, w
 };
 
 using KeyValues = std::vector<std::pair<std::string, std::string>>;
@@ -39,10 +47,24 @@ class RosNode {
   /// ros::init with the default SIGINT handler (it shuts roscpp down; spin() then returns).
   RosNode(int& argc, char** argv);
   ~RosNode();
+  /// Connects to the ROS master; false when none answers at master_uri() (roscpp would wait for
+  /// one forever). Everything below needs it.
+  bool connect();
+  static std::string master_uri();
   NodeParams params() const;
-  /// Subscribes and advertises. Callbacks run on the spinner thread.
+  /// Subscribes and advertises. Callbacks run on the spinner thread. Besides the point clouds
+  /// and the initial pose the node follows /tf_static and /tf (for the sensor's mounting, see
+  /// lookup()) and the recording info a mavtrack bag carries (`on_recording_info`: the
+  /// std_msgs/String of /mavtrack/recording_info).
   void start(const NodeParams& p, std::function<void(InputMessage&&)> on_cloud,
-             std::function<void(const std::array<double, 3>&)> on_init);
+             std::function<void(const std::array<double, 3>&)> on_init,
+             std::function<void(const std::string&)> on_recording_info);
+  /// The pose of frame `child` in frame `parent` from the transforms received on /tf_static and
+  /// /tf (the latest of each), chained through intermediate frames; none when TF does not
+  /// connect them.
+  std::optional<FrameTransform> lookup(const std::string& parent, const std::string& child) const;
+  /// Calls `tick` every `period_s` of wall time on the spinner thread.
+  void every(double period_s, std::function<void()> tick);
   void publish(const rosbridge::EstimateData& e);
   void publish(const rosbridge::ValidationData& v);
   void publish_yaw_rate(double yaw_rate);

@@ -16,3 +16,10 @@ add_test(NAME ros.roscore_node
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(ros.roscore_node PROPERTIES TIMEOUT 60)
 add_dependencies(ros_test mavtrack_node)
+
+# The node on what goes wrong live: no master, the sensor mounting, lost messages, a lost track,
+# a silent topic (about 60 s; every process stopped by PID).
+add_test(NAME ros.node_reliability
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/node_reliability_test.sh $<TARGET_FILE:mavtrack>
+                 $<TARGET_FILE:mavtrack_node> ${PROJECT_SOURCE_DIR})
+set_tests_properties(ros.node_reliability PROPERTIES TIMEOUT 240)

@@ -1,4 +1,5 @@
 // C++17 (see bridge.hpp): rosbag_storage and the generated message types.
+#include <geometry_msgs/TransformStamped.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -54,6 +55,38 @@ namespace mavtrack::rosbridge {
 namespace {
 ros::Time bag_time(std::int64_t t) { return to_ros_time(std::max<std::int64_t>(t, 1)); }  // ros::TIME_MIN
 }  // namespace
+
+TypeInfo tf_message_type() {
+  // tf2_msgs is not packaged with the other message headers; its message is an array of
+  // TransformStamped, whose traits are.
+  using T = geometry_msgs::TransformStamped;
+  return {"tf2_msgs/TFMessage", "94810edda583a504dfda3829e70d7eec",
+          std::string("geometry_msgs/TransformStamped[] transforms\n\n"
+                      "================================================================================\n"
+                      "MSG: geometry_msgs/TransformStamped\n") +
+              ros::message_traits::definition<T>()};
+}
+
+std::vector<TransformData> decode_tf_message(const std::vector<std::uint8_t>& bytes) {
+  std::vector<geometry_msgs::TransformStamped> transforms;
+  try {
+    ros::serialization::IStream in(const_cast<std::uint8_t*>(bytes.data()), static_cast<std::uint32_t>(bytes.size()));
+    ros::serialization::deserialize(in, transforms);
+  } catch (const ros::Exception& e) {
+    throw std::runtime_error(std::string("malformed tf2_msgs/TFMessage: ") + e.what());
+  }
+  std::vector<TransformData> out;
+  for (const geometry_msgs::TransformStamped& t : transforms) {
+    TransformData d;
+    d.parent = t.header.frame_id;
+    d.child = t.child_frame_id;
+    d.stamp = static_cast<std::int64_t>(t.header.stamp.toNSec());
+    d.translation = {t.transform.translation.x, t.transform.translation.y, t.transform.translation.z};
+    d.rotation = {t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z, t.transform.rotation.w};
+    out.push_back(d);
+  }
+  return out;
+}
 
 TypeInfo point_cloud2_type() {
   using M = sensor_msgs::PointCloud2;
@@ -137,10 +170,48 @@ void BagWriter::write_raw(const std::string& topic, std::int64_t t, const TypeIn
   impl_->bag.write(topic, bag_time(t), RawOut{&bytes, &type});
 }
 
-void BagWriter::write_string(const std::string& topic, std::int64_t t, const std::string& data) {
+namespace {
+// A connection header that rosbag play advertises latched.
+boost::shared_ptr<ros::M_string> latched_header(const TypeInfo& type) {
+  auto h = boost::make_shared<ros::M_string>();
+  (*h)["type"] = type.datatype;
+  (*h)["md5sum"] = type.md5;
+  (*h)["message_definition"] = type.definition;
+  (*h)["latching"] = "1";
+  (*h)["callerid"] = "/mavtrack";
+  return h;
+}
+}  // namespace
+
+void BagWriter::write_string(const std::string& topic, std::int64_t t, const std::string& data, bool latched) {
   std_msgs::String s;
   s.data = data;
-  impl_->bag.write(topic, bag_time(t), s);
+  if (!latched) return impl_->bag.write(topic, bag_time(t), s);
+  using M = std_msgs::String;
+  const TypeInfo type{ros::message_traits::datatype<M>(), ros::message_traits::md5sum<M>(),
+                      ros::message_traits::definition<M>()};
+  impl_->bag.write(topic, bag_time(t), s, latched_header(type));
+}
+
+void BagWriter::write_tf_static(std::int64_t t, const std::string& parent, const std::string& child,
+                                const std::array<double, 3>& translation, const std::array<double, 4>& rotation) {
+  std::vector<geometry_msgs::TransformStamped> transforms(1);
+  geometry_msgs::TransformStamped& x = transforms[0];
+  x.header.stamp = bag_time(t);
+  x.header.frame_id = parent;
+  x.child_frame_id = child;
+  x.transform.translation.x = translation[0];
+  x.transform.translation.y = translation[1];
+  x.transform.translation.z = translation[2];
+  x.transform.rotation.x = rotation[0];
+  x.transform.rotation.y = rotation[1];
+  x.transform.rotation.z = rotation[2];
+  x.transform.rotation.w = rotation[3];
+  std::vector<std::uint8_t> bytes(ros::serialization::serializationLength(transforms));
+  ros::serialization::OStream out(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  ros::serialization::serialize(out, transforms);
+  const TypeInfo type = tf_message_type();
+  impl_->bag.write("/tf_static", bag_time(t), RawOut{&bytes, &type}, latched_header(type));
 }
 
 void BagWriter::write_pose(const std::string& topic, std::int64_t t, const std::string& frame_id, std::uint32_t seq,

@@ -85,7 +85,9 @@ std::string list(const std::vector<BagTopic>& topics) {
   return s;
 }
 
-BagRecordingInfo parse_info(const std::string& text) {
+}  // namespace
+
+BagRecordingInfo parse_recording_info(const std::string& text) {
   BagRecordingInfo info;
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) {
@@ -105,8 +107,6 @@ BagRecordingInfo parse_info(const std::string& text) {
   }
   return info;
 }
-
-}  // namespace
 
 std::vector<BagTopic> bag_point_cloud_topics(const std::filesystem::path& path) {
   const auto bag = open_bag(path);
@@ -142,6 +142,10 @@ BagRecordingReader::BagRecordingReader(const std::filesystem::path& path, const 
   m.bag = open_bag(path);
   try {
     const std::vector<BagTopic> topics = cloud_topics(*m.bag);
+    // A bag cut before its first complete message has no topics to list: say where it ends.
+    if (topics.empty())
+      if (const auto damage = m.bag->damage())
+        throw InputError(fmt::format("{}: {}; no point-cloud message is complete before it", path.string(), *damage));
     if (topic.empty()) {
       if (topics.size() != 1)
         throw InputError(fmt::format("{}: {} point-cloud topics; choose one with --topic{}", path.string(),
@@ -159,7 +163,7 @@ BagRecordingReader::BagRecordingReader(const std::filesystem::path& path, const 
       m.info.duration_s = t->duration_s;
     }
     for (const std::string& s : m.bag->strings(kRecordingInfoTopic)) {
-      const BagRecordingInfo parsed = parse_info(s);
+      const BagRecordingInfo parsed = parse_recording_info(s);
       m.info.sensor = parsed.sensor;
       m.info.sensor_pose = parsed.sensor_pose;
     }
@@ -176,6 +180,7 @@ BagRecordingReader::~BagRecordingReader() = default;
 bool BagRecordingReader::next(PointChunk& chunk) {
   Impl& m = *impl_;
   chunk.points.clear();
+  chunk.message_start.reset();
   if (m.pending) {
     const InputError e = *m.pending;
     m.pending.reset();
@@ -193,10 +198,11 @@ bool BagRecordingReader::next(PointChunk& chunk) {
         return false;
       }
       context += fmt::format(" at {}.{:09d} s", m.msg.time_ns / 1000000000, m.msg.time_ns % 1000000000);
+      // The message's start (the base of its points' times) lets the input checks judge them.
       if (is_custom_msg_type(m.msg.datatype))
-        decode_custom_msg(m.msg.bytes, chunk.points, context);
+        chunk.message_start = decode_custom_msg(m.msg.bytes, chunk.points, context).timebase;
       else if (m.msg.datatype == "sensor_msgs/PointCloud2")
-        decode_cloud_bytes(m.msg.bytes, chunk.points, context);
+        chunk.message_start = decode_cloud_bytes(m.msg.bytes, chunk.points, context).stamp;
       else
         throw InputError(fmt::format("{}: unexpected message type {}", context, m.msg.datatype));
       ++m.index;
@@ -275,7 +281,13 @@ BagRecordingWriter::BagRecordingWriter(const std::filesystem::path& path, const 
     if (const auto& p = info.sensor_pose)
       s += fmt::format("sensor_pose {} {} {} {} {} {}\n", p->position.x(), p->position.y(), p->position.z(),
                        rad_to_deg(p->roll), rad_to_deg(p->pitch), rad_to_deg(p->yaw));
-    m.bag->write_string(kRecordingInfoTopic, 0, s);
+    m.bag->write_string(kRecordingInfoTopic, 0, s, true);
+  }
+  // The mounting for ROS tools and the node: the sensor frame in the world frame, on /tf_static.
+  if (const auto& p = info.sensor_pose) {
+    const Eigen::Quaterniond q(rotation_from_rpy(p->roll, p->pitch, p->yaw));
+    m.bag->write_tf_static(0, "world", options.frame_id, {p->position.x(), p->position.y(), p->position.z()},
+                           {q.x(), q.y(), q.z(), q.w()});
   }
 }
 

@@ -30,6 +30,8 @@ struct BagRecordingInfo {
   double duration_s = 0;  ///< of the point-cloud topic read (0: unknown); not written
 };
 inline constexpr const char* kRecordingInfoTopic = "/mavtrack/recording_info";
+/// The "sensor ..." and "sensor_pose ..." lines of a recording info message.
+BagRecordingInfo parse_recording_info(const std::string& text);
 
 struct BagTopic {
   std::string topic, datatype;
@@ -79,6 +81,8 @@ struct BagWriterOptions {
 
 /// Streams points into a bag, one message per period, each stamped (bag time) with its last
 /// point's time, as a driver publishes it when the period is complete. close() writes the rest.
+/// The recording info goes to kRecordingInfoTopic and, with a sensor pose, the mounting to
+/// /tf_static (`world` <- the messages' frame), both played back latched.
 class BagRecordingWriter {
  public:
   /// Throws InputError when the file cannot be created.

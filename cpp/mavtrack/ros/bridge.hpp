@@ -18,6 +18,18 @@ struct TypeInfo {
 /// sensor_msgs/PointCloud2 (from the installed message package).
 TypeInfo point_cloud2_type();
 
+/// tf2_msgs/TFMessage as bytes: a uint32 count and that many geometry_msgs/TransformStamped.
+TypeInfo tf_message_type();
+/// One transform of a TFMessage.
+struct TransformData {
+  std::string parent, child;
+  std::int64_t stamp = 0;
+  std::array<double, 3> translation{};
+  std::array<double, 4> rotation{0, 0, 0, 1};  ///< x, y, z, w
+};
+/// Decodes a serialised tf2_msgs/TFMessage; throws std::runtime_error when it is malformed.
+std::vector<TransformData> decode_tf_message(const std::vector<std::uint8_t>& bytes);
+
 struct TopicInfo {
   std::string topic, datatype;
   std::uint64_t messages = 0;
@@ -70,7 +82,12 @@ class BagWriter {
   /// Times below ros::TIME_MIN (1 ns) are written at 1 ns.
   void write_raw(const std::string& topic, std::int64_t t, const TypeInfo& type,
                  const std::vector<std::uint8_t>& bytes);
-  void write_string(const std::string& topic, std::int64_t t, const std::string& data);
+  /// `latched`: played back latched (rosbag play), so that a node subscribing later gets it.
+  void write_string(const std::string& topic, std::int64_t t, const std::string& data, bool latched = false);
+  /// One tf2_msgs/TFMessage on /tf_static (latched): frame `child` at `translation` with the
+  /// unit quaternion `rotation` (x, y, z, w) in frame `parent`.
+  void write_tf_static(std::int64_t t, const std::string& parent, const std::string& child,
+                       const std::array<double, 3>& translation, const std::array<double, 4>& rotation);
   /// geometry_msgs/PoseStamped with the heading `yaw` as orientation.
   void write_pose(const std::string& topic, std::int64_t t, const std::string& frame_id, std::uint32_t seq,
                   const std::array<double, 3>& p, double yaw);

@@ -243,12 +243,14 @@ void decode_cloud(const PointCloud2Msg& msg, std::vector<Point>& out, const std:
   if (error) throw *error;
 }
 
-void decode_cloud_bytes(std::span<const std::uint8_t> bytes, std::vector<Point>& out, const std::string& context) {
+CloudHeader decode_cloud_bytes(std::span<const std::uint8_t> bytes, std::vector<Point>& out,
+                               const std::string& context) {
   bool truncated = false;
   const PointCloud2Msg msg = parse_cloud(bytes, context, truncated);
   decode_cloud(msg, out, context);  // delivers the complete points and fails if the data are short
   if (truncated)
     throw InputError(fmt::format("{}: PointCloud2 truncated after {} bytes of data", context, msg.data.size()));
+  return {msg.seq, msg.stamp, msg.frame_id};
 }
 
 }  // namespace mavtrack

@@ -63,7 +63,15 @@ PointCloud2Msg make_driver2_cloud(std::span<const Point> points, const std::stri
 /// complete point before the problem has been appended.
 void decode_cloud(const PointCloud2Msg& msg, std::vector<Point>& out, const std::string& context);
 
-/// parse_cloud() + decode_cloud() of one serialised message.
-void decode_cloud_bytes(std::span<const std::uint8_t> bytes, std::vector<Point>& out, const std::string& context);
+/// The header of a decoded cloud.
+struct CloudHeader {
+  std::uint32_t seq = 0;
+  TimeNs stamp = 0;
+  std::string frame_id;
+};
+
+/// parse_cloud() + decode_cloud() of one serialised message; returns its header.
+CloudHeader decode_cloud_bytes(std::span<const std::uint8_t> bytes, std::vector<Point>& out,
+                               const std::string& context);
 
 }  // namespace mavtrack
