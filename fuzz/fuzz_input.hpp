@@ -1,6 +1,8 @@
 // Shared by the fuzz targets: the readers take file paths, so each input is written to a
-// per-process temporary file; a PointSource is drained to its end. InputError is the expected
-// outcome for bad input; any other exception escapes and aborts the run (a finding).
+// per-process temporary file; a PointSource is drained to its end, through the input checks into
+// a tracker as `mavtrack track` does (track()). InputError is the expected outcome for bad input;
+// any other exception escapes and aborts the run (a finding), and so does a point the checks
+// lose: every point read must be either tracked or rejected.
 #pragma once
 
 #include <unistd.h>
@@ -13,6 +15,7 @@
 
 #include "mavtrack/core/error.hpp"
 #include "mavtrack/core/point.hpp"
+#include "mavtrack/tracker/guarded_tracker.hpp"
 
 namespace mavtrack::fuzz {
 
@@ -51,11 +54,57 @@ class InputFile {
   std::filesystem::path path_;
 };
 
-/// Reads `source` to its end (a stream that never ends is caught by the run's -timeout).
-inline std::uint64_t drain(PointSource& source) {
+/// Feeds chunks to a tracker through the input checks (GuardedTracker) and checks the accounting
+/// at the end: processed + rejected = read.
+class CheckedTracker {
+ public:
+  CheckedTracker() : tracker_(config()), guarded_(tracker_, config().input, Eigen::Vector3d(3, 0, 1)) {}
+  void process(const PointChunk& chunk) {
+    read_ += static_cast<std::int64_t>(chunk.points.size());
+    guarded_.process(chunk);
+    guarded_.take_estimates();
+    guarded_.take_validations();
+    guarded_.take_decisions();
+    guarded_.take_demotions();
+  }
+  void finish() {
+    guarded_.finish();
+    const InputCounts& c = guarded_.report().counts;
+    if (c.read != read_ || c.passed + c.rejected_total() != c.read) {
+      std::fprintf(stderr, "input checks lost points: read %lld, counted %lld, processed %lld + rejected %lld\n",
+                   static_cast<long long>(read_), static_cast<long long>(c.read), static_cast<long long>(c.passed),
+                   static_cast<long long>(c.rejected_total()));
+      std::abort();
+    }
+  }
+
+ private:
+  static TrackerConfig config() {
+    TrackerConfig cfg;
+    cfg.ground_z = 0.0;  // no ground survey: the points reach the tracker at once
+    return cfg;
+  }
+  Tracker tracker_;
+  GuardedTracker guarded_;
+  std::int64_t read_ = 0;
+};
+
+/// Reads `source` to its end (a stream that never ends is caught by the run's -timeout) and tracks
+/// it through the input checks; a read error ends the stream there, as in `mavtrack track`.
+inline std::uint64_t track(PointSource& source) {
+  CheckedTracker tracker;
   PointChunk chunk;
   std::uint64_t points = 0;
-  while (source.next(chunk)) points += chunk.points.size();
+  try {
+    while (source.next(chunk)) {
+      points += chunk.points.size();
+      tracker.process(chunk);
+    }
+  } catch (const InputError&) {
+    tracker.finish();
+    throw;
+  }
+  tracker.finish();
   return points;
 }
 

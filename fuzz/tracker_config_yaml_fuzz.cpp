@@ -1,9 +1,11 @@
 // Tracker configuration YAML (parse_tracker_config). A configuration the parser accepts must
-// also run: it drives a tracker over a short simulated stream.
+// also run: it drives a tracker through the input checks over a short simulated stream, which
+// loses no point.
 #include "fuzz_input.hpp"
 #include "mavtrack/io/scenario_yaml.hpp"
 #include "mavtrack/io/tracker_config_yaml.hpp"
 #include "mavtrack/sim/simulator.hpp"
+#include "mavtrack/tracker/guarded_tracker.hpp"
 #include "mavtrack/tracker/tracker.hpp"
 
 namespace {
@@ -33,10 +35,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const mavtrack::InputError&) {
     return 0;
   }
+  // Through the input checks with the configuration's `input:` settings, as `mavtrack track` runs.
   mavtrack::Tracker tracker(cfg);
-  tracker.initialize(points.front().t, {4.0, 0.0, 1.0});
-  for (std::size_t i = 0; i < points.size(); i += 1000)
-    tracker.process(std::span(points).subspan(i, std::min<std::size_t>(1000, points.size() - i)));
-  tracker.finish();
+  mavtrack::GuardedTracker guarded(tracker, cfg.input, Eigen::Vector3d(4.0, 0.0, 1.0));
+  mavtrack::PointChunk chunk;
+  for (std::size_t i = 0; i < points.size(); i += 1000) {
+    chunk.points.assign(points.begin() + static_cast<std::ptrdiff_t>(i),
+                        points.begin() + static_cast<std::ptrdiff_t>(std::min(points.size(), i + 1000)));
+    guarded.process(chunk);
+  }
+  guarded.finish();
+  const mavtrack::InputCounts& counts = guarded.report().counts;
+  if (counts.read != static_cast<std::int64_t>(points.size()) || counts.passed != counts.read) std::abort();
   return 0;
 }

@@ -9,8 +9,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -20,6 +22,7 @@
 #include "mavtrack/ros/livox_custom_msg.hpp"
 
 #include "../cli_run.hpp"
+#include "../support/fault_cases.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -135,3 +138,123 @@ trajectory: {type: line, from: [3, 0, 1.0], to: [6, 0.5, 1.2], speed: 1.0}
 }
 
 }  // namespace
+
+namespace {
+
+using mavtrack::rosbridge::RawMessage;
+
+// Byte offset of a CustomMsg's timebase and of its first point.
+std::size_t timebase_at(const RawMessage& m) {
+  std::uint32_t frame_len = 0;
+  std::memcpy(&frame_len, m.bytes.data() + 12, 4);
+  return 16 + frame_len;
+}
+std::size_t first_point_at(const RawMessage& m) { return timebase_at(m) + 20; }
+
+void shift_timebase(RawMessage& m, std::int64_t ns) {
+  std::uint64_t base = 0;
+  std::memcpy(&base, m.bytes.data() + timebase_at(m), 8);
+  base += static_cast<std::uint64_t>(ns);
+  std::memcpy(m.bytes.data() + timebase_at(m), &base, 8);
+}
+
+}  // namespace
+
+// The fault-class table of docs/RELIABILITY.md for bags: corrupt bytes in messages, messages out
+// of order, repeated or with a wrong time base, a clock reset, a cut file. Each case is sorted by
+// tests/support/fault_cases.hpp; the table is printed, and no case may end in a silent wrong
+// result or a crash (build/tests/ros/ros_test --gtest_filter='FaultClasses.*').
+TEST(FaultClasses, PointTimesInABag) {
+  const fs::path root = fs::temp_directory_path() / ("mavtrack_bag_fault_classes_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root);
+  std::ofstream(root / "short.yaml") << R"(seed: 5
+duration: 4
+sensor: {model: horizon, position: [0, 0, 0.5], rpy: [0, 5, 0]}
+scene: {ground_z: 0.0}
+target: {model: tello, reflectivity: 0.1}
+trajectory: {type: line, from: [3, 0, 1.0], to: [6, 0.5, 1.2], speed: 1.0}
+)";
+  const fs::path clean = root / "clean.bag";
+  ASSERT_EQ(run("simulate " + (root / "short.yaml").string() + " --out " + clean.string() + " --format custommsg").code,
+            0);
+  const std::string track = " --init 3,0,1 --out ";
+  ASSERT_EQ(run("track " + clean.string() + track + (root / "clean").string()).code, 0);
+  std::vector<RawMessage> messages;
+  std::vector<std::string> info;
+  {
+    mavtrack::rosbridge::BagReader in(clean.string());
+    info = in.strings(mavtrack::kRecordingInfoTopic);
+    in.select("/livox/lidar");
+    for (RawMessage m; in.next(m);) messages.push_back(m);
+  }
+  ASSERT_EQ(messages.size(), 40u);
+  const mavtrack::rosbridge::TypeInfo type{std::string(mavtrack::kCustomMsgType),
+                                           std::string(mavtrack::custom_msg_md5()),
+                                           std::string(mavtrack::custom_msg_definition())};
+  mavtrack::test::FaultTable table;
+  int k = 0;
+  auto run_case = [&](mavtrack::test::FaultCase c, const std::function<void(std::vector<RawMessage>&)>& edit,
+                      double end_t = 3.85, double cut = 1.0) {
+    std::vector<RawMessage> ms = messages;
+    edit(ms);
+    c.input = root / ("case" + std::to_string(k) + ".bag");
+    const fs::path out = root / ("out" + std::to_string(k++));
+    {
+      mavtrack::rosbridge::BagWriter w(c.input.string());
+      for (const std::string& s : info) w.write_string(mavtrack::kRecordingInfoTopic, 0, s, true);
+      for (const RawMessage& m : ms) w.write_raw("/livox/lidar", m.time_ns, type, m.bytes);
+      w.close();
+    }
+    if (cut < 1.0)
+      fs::resize_file(c.input, static_cast<std::uintmax_t>(cut * static_cast<double>(fs::file_size(c.input))));
+    c.end_t = end_t;
+    const Result r = run("track " + c.input.string() + track + out.string());
+    table.add(c, mavtrack::test::classify(c, r, out, root / "clean"));
+    fs::remove(c.input);
+  };
+  using mavtrack::test::fault;
+
+  std::mt19937 rng(17);
+  for (std::size_t m : {1, 15, 38})
+    run_case(fault("corrupt bytes in a message", "64 x 0xFF at a point, message " + std::to_string(m)),
+             [&](std::vector<RawMessage>& ms) {
+               std::memset(ms[m].bytes.data() + first_point_at(ms[m]) + 19 * 5000, 0xFF, 64);
+             });
+  for (int i = 0; i < 5; ++i) {
+    const std::size_t m = 1 + rng() % 38;
+    const std::size_t at =
+        first_point_at(messages[m]) + rng() % (messages[m].bytes.size() - first_point_at(messages[m]) - 64);
+    run_case(fault("corrupt bytes in a message",
+                   "64 x 0xFF at byte " + std::to_string(at) + " of message " + std::to_string(m)),
+             [&](std::vector<RawMessage>& ms) { std::memset(ms[m].bytes.data() + at, 0xFF, 64); });
+  }
+  run_case(fault("corrupt message header", "header stamp 0xFF"),
+           [&](std::vector<RawMessage>& ms) { std::memset(ms[15].bytes.data() + 4, 0xFF, 8); });
+  run_case(
+      fault("corrupt message header", "timebase 0xFF"),
+      [&](std::vector<RawMessage>& ms) { std::memset(ms[15].bytes.data() + timebase_at(ms[15]), 0xFF, 8); }, 1.4);
+  run_case(fault("message time base wrong", "+1 s in message 15"),
+           [&](std::vector<RawMessage>& ms) { shift_timebase(ms[15], 1'000'000'000); });
+  run_case(fault("message time base wrong", "-1 s in message 15"),
+           [&](std::vector<RawMessage>& ms) { shift_timebase(ms[15], -1'000'000'000); });
+  run_case(fault("messages out of order", "messages 15 and 16 swapped"),
+           [&](std::vector<RawMessage>& ms) { std::swap(ms[15], ms[16]); });
+  run_case(fault("messages out of order", "message 15 after 17"),
+           [&](std::vector<RawMessage>& ms) { std::rotate(ms.begin() + 15, ms.begin() + 16, ms.begin() + 18); });
+  run_case(fault("messages out of order", "message 15 twice"),
+           [&](std::vector<RawMessage>& ms) { ms.insert(ms.begin() + 16, ms[15]); });
+  run_case(
+      fault("messages out of order", "all in reverse order"),
+      [&](std::vector<RawMessage>& ms) { std::reverse(ms.begin(), ms.end()); }, -1e9);
+  // A clock reset: messages 0-19 stamped 10 s later, the rest keeps the clean times.
+  run_case(fault("clock reset", "back by 10 s at message 20", 0, 1.7, 10.0, true), [&](std::vector<RawMessage>& ms) {
+    for (std::size_t m = 0; m < 20; ++m) shift_timebase(ms[m], 10'000'000'000);
+  });
+  run_case(fault("clock reset", "the bag twice", 0, 3.5, 0, true),
+           [&](std::vector<RawMessage>& ms) { ms.insert(ms.end(), messages.begin(), messages.end()); });
+  run_case(
+      fault("cut recording", "the file cut at 60 %"), [](std::vector<RawMessage>&) {}, 2.0, 0.6);
+  table.print();
+  fs::remove_all(root);
+}
