@@ -258,3 +258,24 @@ trajectory: {type: line, from: [3, 0, 1.0], to: [6, 0.5, 1.2], speed: 1.0}
   table.print();
   fs::remove_all(root);
 }
+
+TEST(BagMessages, ABagCutBeforeItsFirstMessageSaysWhereItEnds) {
+  // It used to say "no point-cloud topics; choose one with --topic".
+  const fs::path dir = fs::temp_directory_path() / ("mavtrack_bag_cut_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "s.yaml") << R"(seed: 5
+duration: 1
+sensor: {model: horizon, position: [0, 0, 0.5], rpy: [0, 5, 0]}
+target: {model: tello, reflectivity: 0.1}
+trajectory: {type: line, from: [3, 0, 1.0], to: [6, 0.5, 1.2], speed: 1.0}
+)";
+  ASSERT_EQ(run("simulate " + (dir / "s.yaml").string() + " --out " + (dir / "a.bag").string()).code, 0);
+  fs::resize_file(dir / "a.bag", 9000);
+  const Result r = run("track " + (dir / "a.bag").string() + " --init 3,0,1 --out " + (dir / "o").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.output, HasSubstr((dir / "a.bag").string() + ": truncated record at byte"));
+  EXPECT_THAT(r.output, HasSubstr("no point-cloud message is complete before it"));
+  EXPECT_THAT(r.output, ::testing::Not(HasSubstr("--topic")));
+  fs::remove_all(dir);
+}
