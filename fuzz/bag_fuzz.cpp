@@ -7,7 +7,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const mavtrack::fuzz::InputFile file(".bag");
   try {
     mavtrack::BagRecordingReader reader(file.write(data, size));
-    mavtrack::fuzz::track(reader);
+    mavtrack::fuzz::track(reader, size);
   } catch (const mavtrack::InputError&) {
   }
   return 0;

@@ -13,7 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     chunk.message_start = mavtrack::decode_custom_msg(std::span(data, size), chunk.points, "fuzz message").timebase;
   } catch (const mavtrack::InputError&) {
   }
-  mavtrack::fuzz::CheckedTracker tracker;
+  mavtrack::fuzz::CheckedTracker tracker(size);
   tracker.process(chunk);
   tracker.finish();
   return 0;

@@ -1,8 +1,8 @@
 // Shared by the fuzz targets: the readers take file paths, so each input is written to a
-// per-process temporary file; a PointSource is drained to its end, through the input checks into
-// a tracker as `mavtrack track` does (track()). InputError is the expected outcome for bad input;
-// any other exception escapes and aborts the run (a finding), and so does a point the checks
-// lose: every point read must be either tracked or rejected.
+// per-process temporary file; a PointSource is drained to its end through the input checks, and
+// for some inputs on into a tracker, as `mavtrack track` does (track()). InputError is the expected
+// outcome for bad input; any other exception escapes and aborts the run (a finding), and so does a
+// point the checks lose: every point read must be either passed on or rejected.
 #pragma once
 
 #include <unistd.h>
@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "mavtrack/core/error.hpp"
@@ -54,22 +55,38 @@ class InputFile {
   std::filesystem::path path_;
 };
 
-/// Feeds chunks to a tracker through the input checks (GuardedTracker) and checks the accounting
-/// at the end: processed + rejected = read.
+/// Feeds chunks through the input checks and, for one input in 64 (chosen by its size, so that an
+/// input always takes the same path), on into a tracker (GuardedTracker); checks the accounting
+/// at the end: processed + rejected = read. (A tracker costs the sanitizers more than most inputs
+/// do: on every input it would slow the readers' fuzzing a hundredfold.)
 class CheckedTracker {
  public:
-  CheckedTracker() : tracker_(config()), guarded_(tracker_, config().input, Eigen::Vector3d(3, 0, 1)) {}
+  explicit CheckedTracker(std::size_t input_size) {
+    if (input_size % 64 == 0) {
+      tracker_.emplace(config());
+      guarded_.emplace(*tracker_, config().input, Eigen::Vector3d(3, 0, 1));
+    } else {
+      guard_.emplace(config().input, PointGuard::Output{});
+    }
+  }
   void process(const PointChunk& chunk) {
     read_ += static_cast<std::int64_t>(chunk.points.size());
-    guarded_.process(chunk);
-    guarded_.take_estimates();
-    guarded_.take_validations();
-    guarded_.take_decisions();
-    guarded_.take_demotions();
+    if (guard_) return guard_->push(chunk);
+    guarded_->process(chunk);
+    guarded_->take_estimates();
+    guarded_->take_validations();
+    guarded_->take_decisions();
+    guarded_->take_demotions();
   }
   void finish() {
-    guarded_.finish();
-    const InputCounts& c = guarded_.report().counts;
+    InputCounts c;
+    if (guard_) {
+      guard_->finish();
+      c = guard_->counts();
+    } else {
+      guarded_->finish();
+      c = guarded_->report().counts;
+    }
     if (c.read != read_ || c.passed + c.rejected_total() != c.read) {
       std::fprintf(stderr, "input checks lost points: read %lld, counted %lld, processed %lld + rejected %lld\n",
                    static_cast<long long>(read_), static_cast<long long>(c.read), static_cast<long long>(c.passed),
@@ -84,15 +101,16 @@ class CheckedTracker {
     cfg.ground_z = 0.0;  // no ground survey: the points reach the tracker at once
     return cfg;
   }
-  Tracker tracker_;
-  GuardedTracker guarded_;
+  std::optional<PointGuard> guard_;
+  std::optional<Tracker> tracker_;
+  std::optional<GuardedTracker> guarded_;
   std::int64_t read_ = 0;
 };
 
 /// Reads `source` to its end (a stream that never ends is caught by the run's -timeout) and tracks
 /// it through the input checks; a read error ends the stream there, as in `mavtrack track`.
-inline std::uint64_t track(PointSource& source) {
-  CheckedTracker tracker;
+inline std::uint64_t track(PointSource& source, std::size_t input_size) {
+  CheckedTracker tracker(input_size);
   PointChunk chunk;
   std::uint64_t points = 0;
   try {

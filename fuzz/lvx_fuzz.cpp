@@ -6,7 +6,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const mavtrack::fuzz::InputFile file(".lvx");
   try {
     mavtrack::LvxReader reader(file.write(data, size), 7);
-    mavtrack::fuzz::track(reader);
+    mavtrack::fuzz::track(reader, size);
   } catch (const mavtrack::InputError&) {
   }
   return 0;

@@ -7,7 +7,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     // Small chunks so that chunk boundaries fall inside the data.
     mavtrack::PlyRecordingReader reader(file.write(data, size), 7);
-    mavtrack::fuzz::track(reader);
+    mavtrack::fuzz::track(reader, size);
   } catch (const mavtrack::InputError&) {
   }
   return 0;

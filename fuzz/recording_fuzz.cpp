@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     options.chunk_points = 5;
     if (size % 3 == 0) options.sensor = mavtrack::SensorModel::mid360;
     mavtrack::Recording recording = mavtrack::open_recording(files[k].write(data, size), options);
-    mavtrack::fuzz::track(*recording.source);
+    mavtrack::fuzz::track(*recording.source, size);
   } catch (const mavtrack::InputError&) {
   }
   return 0;

@@ -333,5 +333,33 @@ TEST(PointGuard, CorruptTimesAllAddUp) {
   }
 }
 
+TEST(PointGuard, AStreamWhoseTimeStandsStillIsNotHeldWhole) {
+  // Two million points of one time: the window would hold them all; at most 2^20 are held.
+  std::int64_t passed = 0, most = 0;
+  PointGuard guard(InputConfig{},
+                   {[&](std::span<const Point> p) { passed += static_cast<std::int64_t>(p.size()); }, {}});
+  PointChunk c;
+  c.points.assign(10000, Point{{5.f, 0.f, 0.f}, 1'000'000});
+  for (int k = 0; k < 200; ++k) {
+    guard.push(c);
+    most = std::max(most, guard.held());
+  }
+  guard.finish();
+  EXPECT_LE(most, std::int64_t{1} << 20);
+  EXPECT_EQ(passed, 2'000'000);
+  EXPECT_EQ(guard.counts().rejected_total(), 0);
+}
+
+TEST(PointGuard, TimesAtTheEndsOfTheRangeAddUp) {
+  constexpr TimeNs lo = std::numeric_limits<TimeNs>::min(), hi = std::numeric_limits<TimeNs>::max();
+  std::vector<Point> pts = stream(3000, lo);
+  for (std::size_t i = 0; i < pts.size(); i += 7) pts[i].t = i % 2 ? hi - static_cast<TimeNs>(i) : lo;
+  const Result r = run(pts, 100);
+  expect_accounted(r.counts);
+  EXPECT_TRUE(time_ordered(r.passed));
+  const Result s = run(stream(3000, hi - 3000 * kStep), 100);
+  EXPECT_EQ(s.counts.passed, 3000);
+}
+
 }  // namespace
 }  // namespace mavtrack

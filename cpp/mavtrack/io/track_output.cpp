@@ -134,27 +134,30 @@ nlohmann::json ground_json(const std::optional<GroundPlane>& plane) {
 
 nlohmann::json metrics_json(const EvalResult& r) {
   const Metrics& m = r.metrics;
-  return {{"ate_rmse_m", m.ate_rmse_m},
-          {"max_error_m", m.max_error_m},
-          {"mean_error_m", m.mean_error_m},
-          {"persistence", m.persistence},
-          {"track_losses", m.track_losses},
-          {"validated_fraction", r.validated_fraction},
-          {"gt_duration_s", m.gt_duration_s},
-          {"estimates", m.estimates},
-          {"first_lock_s", m.first_lock_s},
-          {"false_track_s", m.false_track_s},
-          {"smoothed_ate_rmse_m", r.smoothed_metrics.ate_rmse_m},
-          {"smoothed_max_error_m", r.smoothed_metrics.max_error_m},
-          {"smoothed_persistence", r.smoothed_metrics.persistence},
-          {"returns_on_mav", r.return_bound.returns},
-          {"longest_return_gap_s", r.return_bound.longest_gap_s},
-          {"oracle_persistence", r.return_bound.oracle_persistence},
-          {"points_processed", r.stats.points_processed},
-          {"processing_s", r.stats.processing_s},
-          {"total_s", r.stats.total_s},
-          {"ground", ground_json(r.ground)},
-          {"demotions", r.demotions.size()}};
+  nlohmann::json j = {{"ate_rmse_m", m.ate_rmse_m},
+                      {"max_error_m", m.max_error_m},
+                      {"mean_error_m", m.mean_error_m},
+                      {"persistence", m.persistence},
+                      {"track_losses", m.track_losses},
+                      {"validated_fraction", r.validated_fraction},
+                      {"gt_duration_s", m.gt_duration_s},
+                      {"estimates", m.estimates},
+                      {"first_lock_s", m.first_lock_s},
+                      {"false_track_s", m.false_track_s},
+                      {"smoothed_ate_rmse_m", r.smoothed_metrics.ate_rmse_m},
+                      {"smoothed_max_error_m", r.smoothed_metrics.max_error_m},
+                      {"smoothed_persistence", r.smoothed_metrics.persistence},
+                      {"returns_on_mav", r.return_bound.returns},
+                      {"longest_return_gap_s", r.return_bound.longest_gap_s},
+                      {"oracle_persistence", r.return_bound.oracle_persistence},
+                      {"points_processed", r.stats.points_processed},
+                      {"processing_s", r.stats.processing_s},
+                      {"total_s", r.stats.total_s},
+                      {"ground", ground_json(r.ground)},
+                      {"demotions", r.demotions.size()}};
+  // The simulator's stream passes the input checks whole; the counts say so.
+  j.update(input_json(r.stats.input));
+  return j;
 }
 
 void write_json(const nlohmann::json& j, const std::filesystem::path& path) {

@@ -11,17 +11,24 @@ namespace {
 // after every frame and estimate of that segment.
 constexpr TimeNs kSegmentGapNs = 1'000'000;
 
+// t + offset and t - offset, saturated: times may be anything a file holds.
 TimeNs shift(TimeNs t, TimeNs offset) {
   TimeNs out = 0;
   if (!__builtin_add_overflow(t, offset, &out)) return out;
   return offset > 0 ? std::numeric_limits<TimeNs>::max() : std::numeric_limits<TimeNs>::min();
 }
 
+TimeNs unshift(TimeNs t, TimeNs offset) {
+  TimeNs out = 0;
+  if (!__builtin_sub_overflow(t, offset, &out)) return out;
+  return offset < 0 ? std::numeric_limits<TimeNs>::max() : std::numeric_limits<TimeNs>::min();
+}
+
 }  // namespace
 
 TimeNs InputReport::to_sensor(TimeNs tracker_t) const {
   for (auto s = segments.rbegin(); s != segments.rend(); ++s)
-    if (tracker_t >= s->tracker_begin || std::next(s) == segments.rend()) return shift(tracker_t, -s->offset);
+    if (tracker_t >= s->tracker_begin || std::next(s) == segments.rend()) return unshift(tracker_t, s->offset);
   return tracker_t;
 }
 
@@ -72,7 +79,7 @@ void GuardedTracker::restart(const ClockReset& reset) {
   InputSegment s;
   s.first_t = s.last_t = reset.first_t;
   s.tracker_begin = begin;
-  s.offset = begin - reset.first_t;
+  s.offset = unshift(begin, reset.first_t);
   s.first_estimate = estimates_out_ + estimates_.size();
   s.searched = tracker_.acquiring() || !last_ || last_->status == TrackStatus::lost;
   report_.segments.push_back(s);
@@ -81,7 +88,7 @@ void GuardedTracker::restart(const ClockReset& reset) {
   } else {
     // The flight went on while the clock jumped: the last state, moved on to the old segment's
     // last point (the first point after the jump follows it).
-    const double dt = std::max(0.0, ns_to_s(old_end - last_->t));
+    const double dt = std::max(0.0, ns_to_s(unshift(old_end, last_->t)));
     tracker_.initialize(begin, last_->p + dt * last_->v, last_->v);
   }
 }
@@ -93,9 +100,9 @@ void GuardedTracker::pull() {
     estimates_.push_back(e);
   }
   for (ValidationResult& v : tracker_.take_validations()) {
-    const TimeNs off = v.t_end - report_.to_sensor(v.t_end);
-    v.t_begin = shift(v.t_begin, -off);
-    v.t_end = shift(v.t_end, -off);
+    const TimeNs off = unshift(v.t_end, report_.to_sensor(v.t_end));
+    v.t_begin = unshift(v.t_begin, off);
+    v.t_end = unshift(v.t_end, off);
     validations_.push_back(v);
   }
   for (IntegrationDecision& d : tracker_.take_decisions()) {
@@ -103,9 +110,9 @@ void GuardedTracker::pull() {
     decisions_.push_back(d);
   }
   for (Demotion& d : tracker_.take_demotions()) {
-    const TimeNs off = d.t - report_.to_sensor(d.t);
-    d.t = shift(d.t, -off);
-    d.since = shift(d.since, -off);
+    const TimeNs off = unshift(d.t, report_.to_sensor(d.t));
+    d.t = unshift(d.t, off);
+    d.since = unshift(d.since, off);
     demotions_.push_back(d);
   }
 }
@@ -146,7 +153,7 @@ std::vector<Estimate> smoothed(const Tracker& tracker, std::vector<Estimate> est
   };
   for (std::size_t i = 0; i < estimates.size(); ++i) estimates[i].t = shift(estimates[i].t, offset(i));
   std::vector<Estimate> out = tracker.smoothed(std::move(estimates));
-  for (std::size_t i = 0; i < out.size(); ++i) out[i].t = shift(out[i].t, -offset(i));
+  for (std::size_t i = 0; i < out.size(); ++i) out[i].t = unshift(out[i].t, offset(i));
   return out;
 }
 

@@ -10,9 +10,24 @@ namespace {
 // (Livox points are microseconds apart).
 constexpr TimeNs kMinStepNs = 1'000'000;
 
+// At most this many accepted points wait for the window (32 MB): a stream whose times stand still
+// must not hold everything it delivers.
+constexpr std::size_t kMaxHeld = std::size_t{1} << 20;
+
 bool earlier(const Point& a, const Point& b) { return a.t < b.t; }
 
 }  // namespace
+
+TimeNs PointGuard::plus(TimeNs a, TimeNs b) {  // a + b, saturated: times may be anything
+  TimeNs sum = 0;
+  if (!__builtin_add_overflow(a, b, &sum)) return sum;
+  return b > 0 ? std::numeric_limits<TimeNs>::max() : std::numeric_limits<TimeNs>::min();
+}
+
+TimeNs PointGuard::floor() const {
+  const TimeNs f = plus(frontier_, -window_);
+  return any_passed_ ? std::max(f, last_passed_) : f;
+}
 
 std::string_view to_string(RejectReason r) {
   switch (r) {
@@ -47,7 +62,7 @@ void PointGuard::push(const PointChunk& chunk) {
     place(p);
     if (!runs_.empty()) expire();
   }
-  if (started_) release(frontier_ - window_);
+  if (started_) release(plus(frontier_, -window_));
 }
 
 void PointGuard::finish() {
@@ -64,7 +79,7 @@ void PointGuard::finish() {
 }
 
 void PointGuard::place(const Point& p) {
-  if (started_ && continues(frontier_, p.t)) return accept(p);
+  if (started_ && p.t >= floor() && p.t <= plus(frontier_, step_)) return accept(p);
   for (std::size_t i = 0; i < runs_.size(); ++i) {
     Run& r = runs_[i];
     if (!continues(r.max_t, p.t)) continue;
@@ -88,7 +103,7 @@ void PointGuard::place(const Point& p) {
   r.points.push_back(p);
   r.min_t = r.max_t = p.t;
   r.last_arrival = arrivals_;
-  r.behind = started_ && p.t < frontier_ - window_;
+  r.behind = started_ && p.t < floor();
   runs_.push_back(std::move(r));
   if (message_ < 0 && confirm_ == 1) confirm(runs_.size() - 1);
 }
@@ -108,8 +123,8 @@ void PointGuard::on_message(TimeNs start) {
   // The oldest run that the start agrees with stands (a gap, or a reset); the others fall.
   while (!runs_.empty()) {
     const Run& r = runs_.front();
-    const bool ahead_of_message = r.min_t > start + window_;
-    const bool stream_went_on = r.behind && start >= frontier_ - window_;
+    const bool ahead_of_message = r.min_t > plus(start, window_);
+    const bool stream_went_on = r.behind && start >= plus(frontier_, -window_);
     if (ahead_of_message || stream_went_on)
       reject(0);
     else
@@ -142,7 +157,7 @@ void PointGuard::confirm(std::size_t i) {
   } else {
     // The stream's start, or a gap in it. Points the window has passed meanwhile are late.
     for (const Point& p : r.points) {
-      if (started_ && p.t < frontier_ - window_) {
+      if (started_ && p.t < floor()) {
         ++counts_.rejected[static_cast<int>(RejectReason::late)];
         continue;
       }
@@ -164,7 +179,8 @@ void PointGuard::reject(std::size_t i) {
 void PointGuard::release(TimeNs up_to) {
   if (!pending_.empty()) {
     // Arrival order is kept among equal times: the output is the points sorted by (time, arrival).
-    std::stable_sort(pending_.begin(), pending_.end(), earlier);
+    if (!std::is_sorted(pending_.begin(), pending_.end(), earlier))
+      std::stable_sort(pending_.begin(), pending_.end(), earlier);
     const auto mid = static_cast<std::ptrdiff_t>(buffer_.size());
     buffer_.insert(buffer_.end(), pending_.begin(), pending_.end());
     pending_.clear();
@@ -173,6 +189,7 @@ void PointGuard::release(TimeNs up_to) {
                          earlier);
   }
   const auto first = buffer_.begin() + static_cast<std::ptrdiff_t>(head_);
+  if (buffer_.size() - head_ > kMaxHeld) up_to = std::max(up_to, (buffer_.end() - kMaxHeld / 2)->t);
   const auto last = std::upper_bound(first, buffer_.end(), up_to, [](TimeNs t, const Point& p) { return t < p.t; });
   const auto n = static_cast<std::size_t>(last - first);
   if (n > 0) {

@@ -102,7 +102,11 @@ class PointGuard {
   void confirm(std::size_t i);
   void reject(std::size_t i);
   void release(TimeNs up_to);
-  bool continues(TimeNs last, TimeNs t) const { return t >= last - window_ && t <= last + step_; }
+  bool continues(TimeNs last, TimeNs t) const { return t >= plus(last, -window_) && t <= plus(last, step_); }
+  static TimeNs plus(TimeNs a, TimeNs b);
+  // The earliest time a point may have to continue the stream: the window behind the newest, and
+  // never before what was passed on.
+  TimeNs floor() const;
 
   TimeNs window_, step_;
   std::int64_t confirm_;
