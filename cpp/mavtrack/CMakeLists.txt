@@ -16,12 +16,14 @@ add_library(mavtrack_tracker
   tracker/extraction.cpp
   tracker/fov_controller.cpp
   tracker/ground_plane.cpp
+  tracker/guarded_tracker.cpp
   tracker/hermite_spline.cpp
   tracker/integration_policy.cpp
   tracker/kalman_filter.cpp
   tracker/lf_validation.cpp
   tracker/measurement_model.cpp
   tracker/odometry.cpp
+  tracker/point_guard.cpp
   tracker/point_window.cpp
   tracker/prefilter.cpp
   tracker/run_tracker.cpp
@@ -44,12 +46,14 @@ target_sources(mavtrack_tracker PUBLIC FILE_SET HEADERS BASE_DIRS ${mavtrack_inc
   tracker/extraction.hpp
   tracker/fov_controller.hpp
   tracker/ground_plane.hpp
+  tracker/guarded_tracker.hpp
   tracker/hermite_spline.hpp
   tracker/integration_policy.hpp
   tracker/kalman_filter.hpp
   tracker/lf_validation.hpp
   tracker/measurement_model.hpp
   tracker/odometry.hpp
+  tracker/point_guard.hpp
   tracker/point_window.hpp
   tracker/prefilter.hpp
   tracker/run_tracker.hpp

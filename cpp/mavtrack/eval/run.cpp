@@ -29,7 +29,11 @@ std::vector<TrackSample> track_samples(const std::vector<Estimate>& estimates) {
 EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const EvalOptions& options) {
   EvalResult result;
   Simulator sim(scenario);
-  Tracker tracker(config_for_scenario(scenario, config));
+  TrackerConfig tracker_config = config_for_scenario(scenario, config);
+  // The simulator delivers its points in time order: no reorder window, so that in closed loop
+  // each yaw command comes from every point so far.
+  tracker_config.input.reorder_window_s = 0;
+  Tracker tracker(tracker_config);
   tracker.keep_filter_log();
   const Trajectory& truth = scenario.target.trajectory;
 
@@ -88,7 +92,7 @@ EvalResult evaluate(const Scenario& scenario, const TrackerConfig& config, const
 
   result.ground = tracker.ground_plane();
   result.metrics = score_track(track_samples(result.estimates), truth, 0.0, scenario.duration, options.metrics);
-  result.smoothed = tracker.smoothed(result.estimates);
+  result.smoothed = smoothed(tracker, result.estimates, result.stats.input);
   result.smoothed_metrics = score_track(track_samples(result.smoothed), truth, 0.0, scenario.duration, options.metrics);
   result.return_bound = score_returns(returns_on_mav, truth, 0.0, scenario.duration, options.metrics);
   result.return_bound.returns = n_returns;

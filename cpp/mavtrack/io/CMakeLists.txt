@@ -18,6 +18,7 @@ add_library(mavtrack_io
   trajectory_csv.cpp
   tum.cpp
   yaml_reader.cpp
+  printable.hpp
   yaml_reader.hpp)  # internal: not installed
 target_sources(mavtrack_io PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR}/cpp FILES
   kitti_bin.hpp

@@ -69,7 +69,7 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
   if (root.IsNull()) return c;
   r.map(root, "",
         {"target", "sensor", "mode", "fixed_hz", "streams", "extraction", "fusion", "track", "validator", "fov",
-         "background", "acquisition"},
+         "background", "acquisition", "input"},
         [&](const std::string& key, const YAML::Node& n, const std::string& path) {
           if (key == "target") {
             r.map(n, path, {"size", "reflectivity", "fill"},
@@ -217,6 +217,14 @@ TrackerConfig parse_tracker_config(const std::string& yaml_text, const std::stri
                     if (k == "min_travel") a.min_travel = r.number(v, p);
                     if (k == "max_residual") a.max_residual = r.number(v, p);
                     if (k == "max_gap_s") a.max_gap_s = r.number(v, p);
+                  });
+          } else if (key == "input") {
+            r.map(n, path, {"reorder_window_s", "confirm_points", "max_rejected_fraction"},
+                  [&](const std::string& k, const YAML::Node& v, const std::string& p) {
+                    auto& in = c.input;
+                    if (k == "reorder_window_s") in.reorder_window_s = r.number(v, p);
+                    if (k == "confirm_points") in.confirm_points = r.count(v, p);
+                    if (k == "max_rejected_fraction") in.max_rejected_fraction = r.number(v, p);
                   });
           }
         });

@@ -141,6 +141,10 @@ void check_background_and_acquisition(Checks& c, const TrackerConfig& t) {
   c.non_negative("acquisition.min_travel", a.min_travel);
   c.positive("acquisition.max_residual", a.max_residual);
   c.positive("acquisition.max_gap_s", a.max_gap_s);
+  const InputConfig& i = t.input;
+  c.in_range("input.reorder_window_s", i.reorder_window_s, 0.0, 1.0, "window (s)");
+  c.count("input.confirm_points", i.confirm_points);
+  c.in_range("input.max_rejected_fraction", i.max_rejected_fraction, 0.0, 1.0, "fraction");
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include "mavtrack/tracker/extraction.hpp"
 #include "mavtrack/tracker/fov_controller.hpp"
 #include "mavtrack/tracker/integration_policy.hpp"
+#include "mavtrack/tracker/point_guard.hpp"
 #include "mavtrack/tracker/track_state.hpp"
 #include "mavtrack/tracker/trajectory_validator.hpp"
 #include "mavtrack/tracker/types.hpp"
@@ -85,6 +86,9 @@ struct TrackerConfig {
   BackgroundConfig background;
   /// Automatic start without a known position (Tracker::start_search, `--init auto`).
   AcquisitionConfig acquisition;
+  /// The checks every point passes before the tracker (GuardedTracker): reorder window, jump
+  /// confirmation, the fraction of rejected points that fails a run.
+  InputConfig input;
   friend bool operator==(const TrackerConfig&, const TrackerConfig&) = default;
 };
 
