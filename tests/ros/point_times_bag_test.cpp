@@ -279,3 +279,20 @@ trajectory: {type: line, from: [3, 0, 1.0], to: [6, 0.5, 1.2], speed: 1.0}
   EXPECT_THAT(r.output, ::testing::Not(HasSubstr("--topic")));
   fs::remove_all(dir);
 }
+
+TEST(BagMessages, TheLengthOfABagIsKnown) {
+  // The progress of `mavtrack track` needs it: from the bag times of the first and last message.
+  const fs::path dir = fs::temp_directory_path() / ("mavtrack_bag_length_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "s.yaml") << R"(seed: 5
+duration: 2
+sensor: {model: horizon, position: [0, 0, 0.5], rpy: [0, 5, 0]}
+target: {model: tello, reflectivity: 0.1}
+trajectory: {type: line, from: [3, 0, 1.0], to: [6, 0.5, 1.2], speed: 1.0}
+)";
+  ASSERT_EQ(run("simulate " + (dir / "s.yaml").string() + " --out " + (dir / "a.bag").string()).code, 0);
+  const mavtrack::Recording r = mavtrack::open_bag_recording(dir / "a.bag");
+  EXPECT_NEAR(r.info.duration_s, 1.9, 0.01);  // bag times 0.1 s ... 2.0 s (each message's last point)
+  fs::remove_all(dir);
+}

@@ -113,13 +113,18 @@ std::vector<rosbridge::TopicInfo> BagScanner::topics() const {
   for (const auto& kv : connections_) {
     const std::uint32_t id = kv.first;
     const Connection& c = kv.second;
-    const auto n = static_cast<std::uint64_t>(
-        std::count_if(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.conn == id; }));
     auto it = std::find_if(out.begin(), out.end(), [&](const auto& t) { return t.topic == c.topic; });
-    if (it == out.end())
-      out.push_back({c.topic, c.datatype, n});
-    else
-      it->messages += n;
+    if (it == out.end()) {
+      out.push_back({c.topic, c.datatype, 0});
+      it = out.end() - 1;
+    }
+    // Message counts and the bag times of the first and last (the recording's length).
+    for (const Entry& e : entries_) {
+      if (e.conn != id) continue;
+      it->begin_ns = it->messages ? std::min(it->begin_ns, e.time_ns) : e.time_ns;
+      it->end_ns = it->messages ? std::max(it->end_ns, e.time_ns) : e.time_ns;
+      ++it->messages;
+    }
   }
   return out;
 }
