@@ -68,6 +68,9 @@ void make_output_dir(const std::filesystem::path& dir, const std::vector<std::st
     const std::filesystem::path f = dir / name;
     if (std::filesystem::is_directory(std::filesystem::symlink_status(f, ec)))
       throw InputError(fmt::format("{}: is a directory; the output file of that name cannot be written", f.string()));
+    // Only a previous run's regular file goes: a pipe or a device the user put there is written.
+    const std::filesystem::file_status st = std::filesystem::symlink_status(f, ec);
+    if (!std::filesystem::is_regular_file(st) && !std::filesystem::is_symlink(st)) continue;
     std::filesystem::remove(f, ec);
     if (ec) throw InputError(fmt::format("{}: cannot remove the previous run's file ({})", f.string(), ec.message()));
   }
