@@ -223,8 +223,8 @@ TEST_F(Outputs, OptionValuesAndExitCodes) {
   // "X, Y, Z" with spaces is the same start as "X,Y,Z".
   const Result spaced = run("track " + recording().string() + " --init \"3, 0, 1\" --out " + (dir_ / "s").string());
   EXPECT_EQ(spaced.code, 0) << spaced.output;
-  EXPECT_EQ(slurp(dir_ / "s" / "estimates.csv"),
-            (run(track(recording(), dir_ / "c")).code, slurp(dir_ / "c" / "estimates.csv")));
+  ASSERT_EQ(run(track(recording(), dir_ / "c")).code, 0);
+  EXPECT_EQ(slurp(dir_ / "s" / "estimates.csv"), slurp(dir_ / "c" / "estimates.csv"));
   const Result bad = run("track " + recording().string() + " --init \"3, zero, 1\" --out " + (dir_ / "b").string());
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.output, HasSubstr("--init"));
